@@ -1,0 +1,172 @@
+"""Command-line interface: a thin Typer app over the public API.
+
+User errors (:class:`axlewise.errors.InputError`) are printed as one line and exit with code 2,
+without a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from .errors import InputError
+
+app = typer.Typer(
+    name="axlewise",
+    help="Wheel-torque coordination for heavy battery-electric trucks with several e-axles.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+show_app = typer.Typer(help="Show a resolved preset or file: vehicle, route, machine.", no_args_is_help=True)
+app.add_typer(show_app, name="show")
+
+console = Console()
+err_console = Console(stderr=True)
+
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="override by dotted path, e.g. --set mass_kg=20000 --set axles[1].gear_ratio=20"),
+]
+
+
+def _table(title: str, rows: list[tuple[str, str]], headers: tuple[str, str] = ("parameter", "value")) -> Table:
+    t = Table(title=title, title_justify="left", show_lines=False)
+    t.add_column(headers[0], style="cyan")
+    t.add_column(headers[1], justify="right")
+    for k, v in rows:
+        t.add_row(escape(k), escape(v))
+    return t
+
+
+@app.command("list")
+def list_presets() -> None:
+    """List the packaged presets (vehicles, machines, tyres) and built-in routes."""
+    from .specs import preset_names
+
+    t = Table(title="axlewise presets", title_justify="left")
+    t.add_column("kind", style="cyan")
+    t.add_column("names")
+    for kind in ("vehicles", "machines", "tyres", "routes"):
+        t.add_row(kind, ", ".join(preset_names(kind)))
+    console.print(t)
+
+
+@show_app.command("vehicle")
+def show_vehicle(
+    name: Annotated[str, typer.Argument(help="preset name (rigid-4x4, ...) or path to a vehicle TOML")],
+    set_: SetOption = None,
+) -> None:
+    """Show a vehicle's resolved parameters: body, and one column per axle."""
+    from .specs import load_vehicle
+
+    v = load_vehicle(name, set_ or [])
+    g = 9.81
+    rows = [
+        ("wheel formula", v.wheel_formula),
+        ("mass [kg]", f"{v.mass_kg:,.0f}"),
+        ("CoG behind front axle [m]", f"{v.cog_x_m:.3f}"),
+        ("CoG height [m]", f"{v.cog_height_m:.2f}"),
+        ("wheelbase (to rear group centre) [m]", f"{v.wheelbase_m:.3f}"),
+        ("yaw inertia [kg m^2]", f"{v.yaw_inertia_kgm2:,.0f}"),
+        ("roll inertia, sprung [kg m^2]", f"{v.roll_inertia_kgm2:,.0f}"),
+        ("drag coefficient x frontal area [m^2]", f"{v.drag_coefficient * v.frontal_area_m2:.2f}"),
+        ("steering ratio [-]", f"{v.steering_ratio:g}"),
+        ("battery [kWh]", f"{v.battery.capacity_kwh:g} (eta_mot {v.battery.efficiency_motoring:g}, eta_gen {v.battery.efficiency_generating:g})"),
+    ]
+    console.print(_table(f"{v.name}: {v.description}", rows))
+    t = Table(title="axles (1 = front)", title_justify="left")
+    t.add_column("parameter", style="cyan")
+    for i in range(v.n_axles):
+        t.add_column(f"axle {i + 1}", justify="right")
+
+    def row(label, fn):
+        t.add_row(escape(label), *[escape(fn(a)) for a in v.axles])
+
+    row("x behind front axle [m]", lambda a: f"{a.x_m:.3f}")
+    row("track width [m]", lambda a: f"{a.track_width_m:.2f}")
+    row("steered / dual tyres", lambda a: f"{'yes' if a.steered else 'no'} / {'yes' if a.dual_tyres else 'no'}")
+    row("static load [kg]", lambda a: f"{a.static_load_kg:,.0f}")
+    row("static load share [%]", lambda a: f"{100 * a.static_load_kg / v.mass_kg:.1f}")
+    row("static load [kN]", lambda a: f"{a.static_load_kg * g / 1e3:.1f}")
+    row("load group", lambda a: a.load_group or "-")
+    row("unsprung mass [kg]", lambda a: f"{a.unsprung_mass_kg:,.0f}")
+    row("roll stiffness [kN m/rad]", lambda a: f"{a.roll_stiffness_nm_per_rad / 1e3:,.0f}")
+    row("roll damping [kN m s/rad]", lambda a: f"{a.roll_damping_nms_per_rad / 1e3:,.0f}")
+    row("roll-centre height [m]", lambda a: f"{a.roll_centre_height_m:.2f}")
+    row("tyre", lambda a: a.tyre.size or a.tyre.name)
+    row("rolling radius [m]", lambda a: f"{a.tyre.rolling_radius_m:.3f}")
+    row("brake force max [kN]", lambda a: f"{a.brake.force_max_n / 1e3:.0f}")
+    row("machine", lambda a: a.drive.machine.name if a.drive else "-")
+    row("role", lambda a: a.drive.role if a.drive else "-")
+    row("gear ratio [-]", lambda a: f"{a.drive.gear_ratio:g}" if a.drive else "-")
+    row("transmission efficiency [-]", lambda a: f"{a.drive.efficiency:.4f}" if a.drive else "-")
+    row(
+        "max machine force at wheel [kN]",
+        lambda a: f"{a.drive.machine.torque_max_nm * a.drive.gear_ratio * a.drive.efficiency / a.tyre.rolling_radius_m / 1e3:.1f}"
+        if a.drive
+        else "-",
+    )
+    row(
+        "max axle speed [km/h]",
+        lambda a: f"{a.drive.machine.speed_max_radps / a.drive.gear_ratio * a.tyre.rolling_radius_m * 3.6:.0f}" if a.drive else "-",
+    )
+    console.print(t)
+
+
+@show_app.command("route")
+def show_route(
+    name: Annotated[str, typer.Argument(help="built-in route (e20, r1758, r180, circle-200m) or a file")],
+    plot: Annotated[Path | None, typer.Option(help="write a PNG: map, elevation, speed limit vs planned speed")] = None,
+    lateral_acc_max: Annotated[float, typer.Option("--lat-acc-max", help="speed planning lateral limit [m/s^2]")] = 2.0,
+) -> None:
+    """Show a route's statistics (length, elevation, grades, curves, speed bands)."""
+    from .road import load_route, plan_speed, route_statistics
+
+    route = load_route(name)
+    stats = route_statistics(route)
+    rows = [(k, v) for k, v in stats.format_rows()]
+    console.print(_table(f"route {route.name}: {route.description}", rows))
+    if plot is not None:
+        from .plots.route import plot_route
+
+        planned = plan_speed(route, lateral_acceleration_max_mps2=lateral_acc_max)
+        plot_route(route, planned, plot)
+        console.print(f"wrote {plot}")
+
+
+# --- commands contributed by other packages are registered below this line ---
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``axlewise`` console script."""
+    try:
+        app(args=argv, standalone_mode=False)
+    except InputError as exc:
+        err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        return 2
+    except typer.Exit as exc:
+        return exc.exit_code
+    except typer.Abort:
+        err_console.print("aborted")
+        return 130
+    except KeyboardInterrupt:
+        err_console.print("interrupted")
+        return 130
+    except Exception as exc:
+        # click's usage errors (typer vendors click, so match by interface, not by class)
+        if hasattr(exc, "show") and hasattr(exc, "exit_code"):
+            exc.show()
+            return int(exc.exit_code) if exc.exit_code else 2
+        raise
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

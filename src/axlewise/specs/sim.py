@@ -1,0 +1,53 @@
+"""Driver and simulation settings."""
+
+from __future__ import annotations
+
+from pydantic import Field, model_validator
+
+from .base import Spec
+
+
+class DriverSpec(Spec):
+    """Driver model and speed-planning settings.
+
+    Longitudinal: F_req = m a_ref + resistances + PI on the speed error, with a preview of the
+    planned speed. Lateral: preview path follower on curvature, lateral deviation and heading error.
+    """
+
+    speed_kp_n_per_mps: float = Field(default=8000.0, ge=0, description="P gain on speed error [N/(m/s)]")
+    speed_ki_n_per_m: float = Field(default=800.0, ge=0, description="I gain on speed error [N/m]")
+    speed_preview_s: float = Field(default=1.0, ge=0, le=10)
+    lateral_preview_s: float = Field(default=1.0, gt=0, le=5)
+    lateral_deviation_gain_1pm: float = Field(default=0.03, ge=0, description="[rad/m]")
+    heading_error_gain: float = Field(default=1.0, ge=0, description="[rad/rad]")
+    lateral_acceleration_max_mps2: float = Field(
+        default=2.0, gt=0, le=8, description="speed planning: v <= sqrt(a_y,max/|kappa|)"
+    )
+    acceleration_max_mps2: float = Field(default=0.6, gt=0, le=5, description="speed planning, forward pass")
+    deceleration_max_mps2: float = Field(default=0.8, gt=0, le=8, description="speed planning, backward pass")
+    launch_speed_mps: float = Field(default=0.0, ge=0, le=40, description="initial speed [m/s]")
+
+
+class SimSpec(Spec):
+    """Integration, recording and stop-condition settings, and the environment."""
+
+    mu: float = Field(default=0.8, gt=0, le=1.5, description="road friction coefficient [-]")
+    plant_dt_s: float = Field(default=0.002, gt=0, le=0.01, description="fixed plant step [s]")
+    controller_rate_hz: float = Field(default=100.0, gt=0, le=2000)
+    record_rate_hz: float = Field(default=10.0, gt=0, le=1000)
+    record_every_m: float = Field(default=10.0, gt=0, description="also record every this many metres")
+    air_density_kgpm3: float = Field(default=1.2, gt=0, le=2, description="study Table 3.1")
+    gravity_mps2: float = Field(default=9.81, gt=9, lt=10.5, description="study Table 3.1")
+    rollover_angle_rad: float = Field(default=1.0, gt=0, le=1.6, description="study §3.3.6")
+    stall_speed_mps: float = Field(default=0.8, ge=0, description="study §3.3.6")
+    stall_time_s: float = Field(default=4.0, gt=0, description="study §3.3.6")
+    time_max_s: float = Field(default=7200.0, gt=0)
+
+    @model_validator(mode="after")
+    def _check(self) -> SimSpec:
+        if self.controller_rate_hz * self.plant_dt_s > 1.0 + 1e-12:
+            raise ValueError(
+                f"controller_rate_hz {self.controller_rate_hz:g} is faster than the plant step "
+                f"{self.plant_dt_s:g} s allows (at most {1 / self.plant_dt_s:g} Hz)"
+            )
+        return self
