@@ -141,6 +141,8 @@ def validation_to_input_error(
 ) -> InputError:
     """Turn a pydantic ValidationError into one InputError naming the field and line."""
     errors = exc.errors(include_url=False)
+    # a misspelt key shows up as "extra" + "missing": report the misspelling
+    errors.sort(key=lambda err: err["type"] != "extra_forbidden")
     e = errors[0]
     loc = [p for p in e["loc"] if p not in ("function-after", "function-before")]
     path = loc_to_path(loc)

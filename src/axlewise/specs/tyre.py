@@ -110,4 +110,18 @@ class TyreSpec(Spec):
     load_max_n: float = Field(gt=0, description="rated load capacity of one tyre [N]")
     relaxation_length_m: float = Field(default=0.6, gt=0, le=5.0)
     mf_reference_mu: float = Field(default=1.0, gt=0, le=1.5)
+    mf_include_shifts: bool = Field(
+        default=False,
+        description=(
+            "evaluate the Magic Formula horizontal/vertical shifts (conicity, ply-steer, "
+            "kappa-induced side force); off = a left/right-symmetric tyre whose slip losses "
+            "are never negative"
+        ),
+    )
+    low_speed_mps: float = Field(
+        default=1.0,
+        gt=0,
+        le=5.0,
+        description="slip regularisation speed (VXLOW) [m/s]: slips use max(|v_x|, this)",
+    )
     mf: MagicFormulaSpec

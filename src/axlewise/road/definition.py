@@ -1,0 +1,129 @@
+"""Route definition files (TOML): synthetic roads and the circle test."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, ValidationError, model_validator
+
+from ..specs.base import Spec
+from ..specs.loader import read_toml, validation_to_input_error
+from .route import Route
+from .synthetic import AlignmentStats, ProfileStats, SpeedStats, circle_route, generate_route
+
+
+class AlignmentSpec(Spec):
+    """Horizontal alignment statistics of a synthetic road."""
+
+    radius_min_m: float = Field(gt=5)
+    radius_max_m: float = Field(gt=5)
+    straight_min_m: float = Field(ge=0)
+    straight_max_m: float = Field(gt=0)
+    arc_angle_min_deg: float = Field(gt=0, le=180)
+    arc_angle_max_deg: float = Field(gt=0, le=180)
+    clothoid_factor: float = Field(default=4.0, ge=1.0, le=50)
+
+    @model_validator(mode="after")
+    def _order(self) -> AlignmentSpec:
+        for lo, hi in (("radius_min_m", "radius_max_m"), ("straight_min_m", "straight_max_m"), ("arc_angle_min_deg", "arc_angle_max_deg")):
+            if getattr(self, lo) > getattr(self, hi):
+                raise ValueError(f"{lo} ({getattr(self, lo):g}) must not exceed {hi} ({getattr(self, hi):g})")
+        return self
+
+
+class ProfileSpec(Spec):
+    """Vertical profile statistics of a synthetic road."""
+
+    grade_max: float = Field(gt=0, le=0.3, description="max |grade| (rise/run)")
+    tangent_min_m: float = Field(gt=0)
+    tangent_max_m: float = Field(gt=0)
+    vertical_curve_min_m: float = Field(gt=0)
+
+
+class SpeedBandSpec(Spec):
+    """Speed-limit bands of a synthetic road."""
+
+    limits_kmh: tuple[float, ...] = Field(min_length=1)
+    band_min_m: float = Field(gt=0)
+    band_max_m: float = Field(gt=0)
+
+    @model_validator(mode="after")
+    def _pos(self) -> SpeedBandSpec:
+        if any(v <= 0 or v > 200 for v in self.limits_kmh):
+            raise ValueError(f"speed limits must be in (0, 200] km/h, got {list(self.limits_kmh)}")
+        return self
+
+
+class TargetsSpec(Spec):
+    """Statistics a generated leg must reproduce (asserted by the tests)."""
+
+    curve_share_min: float = Field(ge=0, le=1)
+    curve_share_max: float = Field(ge=0, le=1)
+
+
+class RouteDefinition(Spec):
+    """A route TOML: ``kind = "synthetic"`` (generated) or ``"circle"`` (constant radius)."""
+
+    name: str = Field(min_length=1)
+    kind: Literal["synthetic", "circle"]
+    description: str = ""
+    source: str = ""
+    length_m: float = Field(gt=0, le=2e6)
+    mirror: bool = False
+    seed: int = 0
+    ds_m: float = Field(default=2.0, gt=0, le=50)
+    alignment: AlignmentSpec | None = None
+    profile: ProfileSpec | None = None
+    speed: SpeedBandSpec | None = None
+    targets: TargetsSpec | None = None
+    radius_m: float | None = Field(default=None, gt=0)
+    slope_rad: float = Field(default=0.0, ge=-0.4, le=0.4)
+    speed_mps: float | None = Field(default=None, gt=0, le=60)
+
+    @model_validator(mode="after")
+    def _kind(self) -> RouteDefinition:
+        if self.kind == "synthetic":
+            missing = [k for k in ("alignment", "profile", "speed") if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"a synthetic route needs the tables [{'], ['.join(missing)}]")
+        else:
+            missing = [k for k in ("radius_m", "speed_mps") if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"a circle route needs {', '.join(missing)}")
+        return self
+
+    def build(self) -> Route:
+        """Generate the route (one leg, then mirrored if ``mirror``)."""
+        if self.kind == "circle":
+            leg = circle_route(
+                self.name, self.length_m, self.radius_m, self.slope_rad, self.speed_mps,
+                ds_m=min(self.ds_m, 1.0), description=self.description, source=self.source,
+            )
+        else:
+            a, p, v = self.alignment, self.profile, self.speed
+            leg = generate_route(
+                self.name,
+                self.length_m,
+                self.seed,
+                AlignmentStats(
+                    a.radius_min_m, a.radius_max_m, a.straight_min_m, a.straight_max_m,
+                    math.radians(a.arc_angle_min_deg), math.radians(a.arc_angle_max_deg), a.clothoid_factor,
+                ),
+                ProfileStats(p.grade_max, p.tangent_min_m, p.tangent_max_m, p.vertical_curve_min_m),
+                SpeedStats(tuple(v.limits_kmh), v.band_min_m, v.band_max_m),
+                ds_m=self.ds_m,
+                description=self.description,
+                source=self.source,
+            )
+        return leg.mirrored() if self.mirror else leg
+
+
+def read_route_definition(path: Path) -> RouteDefinition:
+    """Read and validate a route TOML file."""
+    data, lines = read_toml(path)
+    try:
+        return RouteDefinition.model_validate(data)
+    except ValidationError as exc:
+        raise validation_to_input_error(exc, RouteDefinition, path, lines) from None
