@@ -176,7 +176,7 @@ class Route:
 
         The return leg runs the profile backwards: grade and curvature change sign, the
         elevation retraces itself and so returns exactly to the start. With a
-        ``turnaround_radius_m``, a flat 180-degree left turn of that radius, signed
+        ``turnaround_radius_m``, a flat 180-degree left turn of that radius, signposted
         ``turnaround_speed_mps``, joins the legs (the study's cycles contain such a U-turn);
         the grade passes through zero inside the turn so grade and elevation stay consistent
         (trapezoidal rule). ``None`` joins the legs directly, with a kink in grade.

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import pydantic
 import pytest
 
 import axlewise as aw
@@ -87,7 +88,7 @@ def test_override_swaps_machine_preset():
 
 def test_specs_are_frozen_and_derivable():
     v = aw.load_vehicle("rigid-4x4")
-    with pytest.raises(Exception):
+    with pytest.raises(pydantic.ValidationError, match="frozen"):
         v.mass_kg = 1.0  # type: ignore[misc]
     w = v.model_copy(update={"cog_height_m": 1.2})
     assert w.cog_height_m == 1.2 and v.cog_height_m == 1.60

@@ -1,0 +1,36 @@
+"""The CLI commands of the foundation, end to end (in-process)."""
+
+from __future__ import annotations
+
+import pytest
+
+from axlewise.cli import main
+
+
+def test_list(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("rigid-4x4", "rigid-8x4", "pmsm-300kw", "e20", "circle-200m"):
+        assert name in out
+
+
+@pytest.mark.parametrize("name", ["rigid-4x4", "rigid-6x4", "rigid-8x4"])
+def test_show_vehicle(name, capsys):
+    assert main(["show", "vehicle", name]) == 0
+    out = capsys.readouterr().out
+    assert name in out and "static load [kg]" in out and "gear ratio" in out
+
+
+def test_show_vehicle_with_override(capsys):
+    assert main(["show", "vehicle", "rigid-4x4", "--set", "mass_kg=20000"]) == 0
+    assert "20,000" in capsys.readouterr().out
+
+
+def test_show_route_with_plot(tmp_path, capsys):
+    out_png = tmp_path / "fig" / "r180.png"
+    assert main(["show", "route", "r180", "--plot", str(out_png)]) == 0
+    text = capsys.readouterr().out
+    assert "length [km]" in text and "16.0" in text
+    data = out_png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    assert not list(out_png.parent.glob(".*.tmp"))  # written atomically, no leftovers
