@@ -1,0 +1,105 @@
+"""Metrics: pure functions of a :class:`~axlewise.results.SimulationResult`.
+
+Energies per loss category and the normalised energy (study eq 6.1), lateral margins and
+indices (eq 5.1-5.26), time-weighted statistics (§5.2.1), switching (§5.4), energy balance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .energy import (
+    LOSS_CATEGORIES,
+    STUDY_NORMALISED_CATEGORIES,
+    energies_kwh,
+    energy_balance,
+    final_energy_j,
+    normalised_energy,
+)
+from .stability import (
+    axle_index,
+    axle_margin_n,
+    min_axle_index,
+    study_index,
+    wheel_lateral_limit_n,
+    wheel_margins_n,
+)
+from .statistics import (
+    hold_weights,
+    time_weighted_average,
+    time_weighted_percentile,
+    time_weighted_percentile_curve,
+)
+from .switching import switch_count, switch_counts
+
+
+def axle_indices(result) -> list[np.ndarray]:
+    """Index of every axle over the run (eq 5.11/5.12, 5.23-5.25), front to rear."""
+    t = result.table
+    mu = float(result.metadata["mu"])
+    out = []
+    for i in range(1, result.n_axles + 1):
+        cols = [[t[f"wheel{i}{side}_{q}_n"].to_numpy(dtype=np.float64) for side in "LR"] for q in ("fz", "fx", "fy")]
+        out.append(axle_index(mu, *cols))
+    return out
+
+
+def stability_indices(result) -> dict[str, np.ndarray]:
+    """``axle<i>`` indices, the study's combined index (``study``) and ``min_axle``."""
+    idx = axle_indices(result)
+    out = {f"axle{i + 1}": v for i, v in enumerate(idx)}
+    out["study"] = study_index(idx)
+    out["min_axle"] = min_axle_index(idx)
+    return out
+
+
+def summary(result) -> dict[str, float | int | str]:
+    """One row of figures for a run: energies [kWh], normalised energy, indices, closure."""
+    t = result.table
+    time_s = t["time_s"].to_numpy(dtype=np.float64)
+    row: dict[str, float | int | str] = {
+        "stop_reason": result.stop_reason,
+        "time_s": float(time_s[-1] - time_s[0]),
+        "distance_m": float(t["distance_m"].to_numpy()[-1] - t["distance_m"].to_numpy()[0]),
+    }
+    for k, v in energies_kwh(result).items():
+        row[f"energy_{k}_kwh"] = v
+    row["normalised_energy"] = normalised_energy(result)
+    ind = stability_indices(result)
+    for name in ("study", "min_axle"):
+        row[f"index_{name}_twa"] = time_weighted_average(ind[name], time_s)
+        for p in (5, 20, 50):
+            row[f"index_{name}_p{p}"] = time_weighted_percentile(ind[name], time_s, p)
+    if "lateral_deviation_m" in t.columns:
+        row["lateral_deviation_max_m"] = float(np.nanmax(np.abs(t["lateral_deviation_m"].to_numpy())))
+    row["switch_count"] = int(sum(switch_counts(result).values()))
+    row["closure_error"] = energy_balance(result)["closure_error"]
+    for k in ("wall_time_s", "real_time_factor"):
+        if k in result.metadata:
+            row[k] = float(result.metadata[k])
+    return row
+
+
+__all__ = [
+    "LOSS_CATEGORIES",
+    "STUDY_NORMALISED_CATEGORIES",
+    "axle_index",
+    "axle_indices",
+    "axle_margin_n",
+    "energies_kwh",
+    "energy_balance",
+    "final_energy_j",
+    "hold_weights",
+    "min_axle_index",
+    "normalised_energy",
+    "stability_indices",
+    "study_index",
+    "summary",
+    "switch_count",
+    "switch_counts",
+    "time_weighted_average",
+    "time_weighted_percentile",
+    "time_weighted_percentile_curve",
+    "wheel_lateral_limit_n",
+    "wheel_margins_n",
+]

@@ -1,0 +1,87 @@
+"""Energies per loss category, normalised energy (eq 6.1) and the energy-balance closure.
+
+The simulation integrates every power at the plant step and records the running integral as
+``energy_<category>_j`` next to ``power_<category>_w``; these functions read the final values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..units import J_PER_KWH
+
+#: loss categories recorded by the simulation (all >= 0)
+LOSS_CATEGORIES = (
+    "slip_long",  # longitudinal tyre slip, eq 2.1 (as a positive loss)
+    "slip_lat",  # lateral tyre slip
+    "rolling",  # rolling resistance, eq 2.2
+    "aero",  # aerodynamic drag
+    "brake",  # friction-brake heat, eq 2.6
+    "em",  # electric machines (sum over axles; per axle in axle<i>_em_loss)
+    "transmission",  # gear losses, eq 2.3
+    "conversion",  # battery + inverter, eq 2.4/2.5
+)
+
+#: the losses the study's normalised energy sums (§6: rolling resistance, longitudinal tyre
+#: slip, drivetrain, friction brakes)
+STUDY_NORMALISED_CATEGORIES = ("rolling", "slip_long", "em", "transmission", "brake")
+
+
+def final_energy_j(table, name: str) -> float:
+    """Last value of the running integral ``energy_<name>_j`` [J]; trapezoid of the power if absent."""
+    col = f"energy_{name}_j"
+    if col in table.columns:
+        return float(table[col].to_numpy()[-1] - table[col].to_numpy()[0])
+    pcol = f"power_{name}_w"
+    if pcol in table.columns:
+        return float(np.trapezoid(table[pcol].to_numpy(dtype=np.float64), table["time_s"].to_numpy(dtype=np.float64)))
+    raise KeyError(f"result has neither '{col}' nor '{pcol}'")
+
+
+def energies_kwh(result) -> dict[str, float]:
+    """Energy per loss category [kWh], per machine, and the battery's net output [kWh]."""
+    t = result.table
+    out = {c: final_energy_j(t, c) / J_PER_KWH for c in LOSS_CATEGORIES}
+    for i in range(1, result.n_axles + 1):
+        name = f"axle{i}_em_loss"
+        if f"energy_{name}_j" in t.columns:
+            out[name] = final_energy_j(t, name) / J_PER_KWH
+    out["battery"] = final_energy_j(t, "battery") / J_PER_KWH
+    return out
+
+
+def normalised_energy(result, categories=STUDY_NORMALISED_CATEGORIES) -> float:
+    """Total of the given losses / (distance x gross mass x g) [-] (study eq 6.1)."""
+    t = result.table
+    dist = float(t["distance_m"].to_numpy()[-1] - t["distance_m"].to_numpy()[0])
+    mass = float(result.metadata["mass_kg"])
+    g = float(result.metadata.get("gravity_mps2", 9.81))
+    if dist <= 0:
+        return float("nan")
+    total = sum(final_energy_j(t, c) for c in categories)
+    return total / (dist * mass * g)
+
+
+def energy_balance(result) -> dict[str, float]:
+    """Battery energy against the change of mechanical energy plus all losses.
+
+    E_battery (net, out of the battery) = dE_kinetic (translation, yaw, roll and wheel spin)
+    + dE_potential + sum of all losses. Returns the parts [J] and ``closure_error``: the
+    residual relative to the energy turned over (battery energy plus every loss, so a run
+    that mostly recuperates is judged on the same scale).
+    """
+    t = result.table
+    e_batt = final_energy_j(t, "battery")
+    losses = {c: final_energy_j(t, c) for c in LOSS_CATEGORIES}
+    dkin = float(t["energy_kinetic_j"].to_numpy()[-1] - t["energy_kinetic_j"].to_numpy()[0])
+    dpot = float(t["energy_potential_j"].to_numpy()[-1] - t["energy_potential_j"].to_numpy()[0])
+    residual = e_batt - (dkin + dpot + sum(losses.values()))
+    scale = abs(e_batt) + sum(losses.values())
+    return {
+        "battery_j": e_batt,
+        "kinetic_change_j": dkin,
+        "potential_change_j": dpot,
+        "losses_j": sum(losses.values()),
+        "residual_j": residual,
+        "closure_error": residual / scale if scale > 0 else 0.0,
+    }

@@ -1,0 +1,125 @@
+"""Metric functions against hand-computed values on small synthetic results."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from axlewise import metrics as m
+from axlewise.results import SimulationResult
+
+
+def test_wheel_limit_and_margins_eq_5_1_to_5_4():
+    # mu Fz = 5000, Fx = 3000 -> F_ylim = 4000 (3-4-5 triangle)
+    assert m.wheel_lateral_limit_n(0.5, 10000.0, 3000.0) == pytest.approx(4000.0)
+    pos, neg = m.wheel_margins_n(0.5, 10000.0, 3000.0, 1000.0)
+    assert pos == pytest.approx(3000.0) and neg == pytest.approx(5000.0)
+    # outside the circle longitudinally: no lateral capacity left
+    assert m.wheel_lateral_limit_n(0.5, 10000.0, 6000.0) == 0.0
+
+
+def test_axle_margin_and_index_eq_5_5_to_5_12():
+    fz = (np.array([10000.0]), np.array([20000.0]))
+    fx = (np.array([3000.0]), np.array([0.0]))
+    fy = (np.array([1000.0]), np.array([2000.0]))
+    # pos: 3000 + 8000 = 11000; neg: 5000 + 12000 = 17000; min = 11000
+    assert m.axle_margin_n(0.5, fz, fx, fy)[0] == pytest.approx(11000.0)
+    assert m.axle_index(0.5, fz, fx, fy)[0] == pytest.approx(11000.0 / (0.5 * 30000.0))
+
+
+def test_axle_index_nan_without_load():
+    z = (np.array([0.0]), np.array([0.0]))
+    assert np.isnan(m.axle_index(0.5, z, z, z)[0])
+
+
+def test_study_index_as_written():
+    i1, i2, i3 = np.array([0.6, 0.2]), np.array([0.5, 0.4]), np.array([0.3, 0.3])
+    np.testing.assert_allclose(m.study_index([i1, i2]), [0.5, 0.2])  # eq 5.13
+    np.testing.assert_allclose(m.study_index([i1, i2, i3]), [0.6, 0.2])  # eq 5.26: min(I1, I2 + I3)
+    np.testing.assert_allclose(m.min_axle_index([i1, i2, i3]), [0.3, 0.2])
+
+
+def test_time_weighted_average():
+    # hold weights [1, 2, 0]: (1*1 + 2*2) / 3
+    assert m.time_weighted_average(np.array([1.0, 2.0, 3.0]), np.array([0.0, 1.0, 3.0])) == pytest.approx(5 / 3)
+    assert m.time_weighted_average(np.array([1.0, np.nan, 3.0, 0.0]), np.array([0.0, 1.0, 2.0, 3.0])) == pytest.approx(2.0)
+
+
+def test_time_weighted_percentile_curve_by_hand():
+    x = np.array([3.0, 1.0, 2.0, 9.0])
+    t = np.array([0.0, 1.0, 2.0, 4.0])  # weights 1, 1, 2, 0
+    p, v = m.time_weighted_percentile_curve(x, t)
+    np.testing.assert_allclose(v, [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(p, [12.5, 50.0, 87.5])
+    assert m.time_weighted_percentile(x, t, 50) == pytest.approx(2.0)
+    assert m.time_weighted_percentile(x, t, 20) == pytest.approx(1.0 + 7.5 / 37.5)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-10, 10), min_size=2, max_size=50), st.floats(0.01, 5.0))
+def test_uniform_time_percentile_equals_plotting_positions(vals, dt):
+    x = np.asarray(vals + [0.0])  # the last sample has zero weight
+    t = dt * np.arange(x.size)
+    p, v = m.time_weighted_percentile_curve(x, t)
+    n = x.size - 1
+    np.testing.assert_allclose(v, np.sort(x[:-1]))
+    np.testing.assert_allclose(p, 100 * (np.arange(n) + 0.5) / n)
+    assert np.all(np.diff(p) > 0)
+
+
+def test_switch_count():
+    assert m.switch_count(np.array([0, 1, 1, 0, 1, 0, 0, 1])) == 3
+    assert m.switch_count(np.array([1, 1, 1])) == 0
+
+
+def _tiny_result():
+    """Two samples of a 2-axle run with hand-chosen energies."""
+    t = np.array([0.0, 100.0])
+    d = {
+        "time_s": t,
+        "distance_m": np.array([0.0, 2000.0]),
+        "energy_kinetic_j": np.array([0.0, 1.0e6]),
+        "energy_potential_j": np.array([0.0, 2.0e6]),
+        "energy_battery_j": np.array([0.0, 4.5e6]),
+    }
+    losses = {"slip_long": 0.1e6, "slip_lat": 0.05e6, "rolling": 0.6e6, "aero": 0.3e6, "brake": 0.05e6, "em": 0.25e6, "transmission": 0.1e6, "conversion": 0.05e6}
+    for k, v in losses.items():
+        d[f"energy_{k}_j"] = np.array([0.0, v])
+    for i in (1, 2):
+        for side in "LR":
+            d[f"wheel{i}{side}_fz_n"] = np.array([40000.0, 40000.0])
+            d[f"wheel{i}{side}_fx_n"] = np.zeros(2)
+            d[f"wheel{i}{side}_fy_n"] = np.zeros(2)
+        d[f"axle{i}_em_on"] = np.array([1.0, 1.0])
+    return SimulationResult(pd.DataFrame(d), {"mass_kg": 16000.0, "mu": 0.5, "n_axles": 2, "stop_reason": "distance"}), losses
+
+
+def test_normalised_energy_eq_6_1():
+    r, losses = _tiny_result()
+    study = sum(losses[k] for k in ("rolling", "slip_long", "em", "transmission", "brake"))
+    assert m.normalised_energy(r) == pytest.approx(study / (2000.0 * 16000.0 * 9.81))
+
+
+def test_energy_balance_closes_on_consistent_data():
+    r, losses = _tiny_result()
+    b = m.energy_balance(r)
+    # 4.5 MJ = 1 + 2 + 1.5 MJ of losses: closes exactly
+    assert b["residual_j"] == pytest.approx(0.0, abs=1e-6)
+    assert b["closure_error"] == pytest.approx(0.0, abs=1e-12)
+    e = m.energies_kwh(r)
+    assert e["rolling"] == pytest.approx(0.6e6 / 3.6e6)
+
+
+def test_summary_row_and_parquet_roundtrip(tmp_path):
+    r, _ = _tiny_result()
+    row = m.summary(r)
+    assert row["stop_reason"] == "distance" and row["switch_count"] == 0
+    # unloaded-by-force wheels: full margin, index 1
+    assert row["index_study_twa"] == pytest.approx(1.0)
+    path = r.to_parquet(tmp_path / "run.parquet")
+    back = SimulationResult.from_parquet(path)
+    pd.testing.assert_frame_equal(back.table, r.table)
+    assert back.metadata == r.metadata
