@@ -104,7 +104,7 @@ def friction_circles(result, distance_m: float) -> plt.Figure:
     fig, axes = plt.subplots(n, 2, figsize=(6.5, 3.0 * n), squeeze=False, constrained_layout=True)
     lim = 0.0
     for a in range(1, n + 1):
-        for c, side in enumerate("LR"):
+        for side in "LR":
             lim = max(lim, mu * float(t[f"wheel{a}{side}_fz_n"].iloc[i]))
     lim = 1.15 * lim / 1e3
     th = np.linspace(0, 2 * np.pi, 181)

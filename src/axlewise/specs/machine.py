@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from .base import Spec
 
@@ -29,7 +29,7 @@ class MachineSpec(Spec):
     )
     speed_max_rpm: float = Field(gt=0, le=40000, description="maximum rotor speed [rpm]")
     field_weakening_ratio: float = Field(
-        gt=1.0, le=10.0, description="max speed / base speed [-]; > 1"
+        le=10.0, description="max speed / base speed [-]; > 1"
     )
     torque_time_constant_s: float = Field(
         default=0.02, ge=0, le=1.0, description="first-order torque response [s]"
@@ -43,6 +43,20 @@ class MachineSpec(Spec):
         description="optional measured map (CSV grid or VECTO .vmap), relative to the spec file",
     )
     loss_map_kind: Literal["", "csv", "vmap"] = ""
+    loss_map_generating: Literal["mirror", "map"] = Field(
+        default="mirror",
+        description="CSV maps: 'mirror' = generating losses mirror motoring (ADVISOR); 'map' = use T < 0 rows",
+    )
+
+    @field_validator("field_weakening_ratio")
+    @classmethod
+    def _fwr(cls, v: float) -> float:
+        if not v > 1.0:
+            raise ValueError(
+                "field_weakening_ratio (max speed / base speed) must be > 1: the max speed must "
+                "exceed the base speed"
+            )
+        return v
 
     @model_validator(mode="after")
     def _check(self) -> MachineSpec:
