@@ -43,6 +43,11 @@ class MachineSpec(Spec):
         description="optional measured map (CSV grid or VECTO .vmap), relative to the spec file",
     )
     loss_map_kind: Literal["", "csv", "vmap"] = ""
+    analytic_current_cap: bool = Field(
+        default=False,
+        description="analytic model: cap i_q at sqrt(1 - i_d^2) as the study authors' code does "
+        "(flattens the PMSM loss in deep field weakening; see docs/model.md)",
+    )
     loss_map_generating: Literal["mirror", "map"] = Field(
         default="mirror",
         description="CSV maps: 'mirror' = generating losses mirror motoring (ADVISOR); 'map' = use T < 0 rows",
@@ -53,8 +58,8 @@ class MachineSpec(Spec):
     def _fwr(cls, v: float) -> float:
         if not v > 1.0:
             raise ValueError(
-                "field_weakening_ratio (max speed / base speed) must be > 1: the max speed must "
-                "exceed the base speed"
+                "field_weakening_ratio (max speed / base speed) must be greater than 1: the max "
+                "speed must exceed the base speed"
             )
         return v
 

@@ -56,8 +56,10 @@ def test_mirror_invariants(r, with_turn):
             -np.trapezoid(m.curvature_1pm[back], m.s_m[back]), abs=1e-9
         )
     # the return leg at distance d from its start sees the outbound profile at L - d, reversed sign
-    d = 0.37 * r.length_m
-    assert np.interp(r.length_m + turn + d, m.s_m, m.grade) == pytest.approx(-np.interp(r.length_m - d, r.s_m, r.grade), abs=1e-9)
+    # (checked at the outbound samples, which are return-leg samples too: in between, the
+    # direct join without a U-turn blends the first return interval)
+    d = r.length_m - r.s_m[:-1]
+    np.testing.assert_allclose(np.interp(r.length_m + turn + d, m.s_m, m.grade), -r.grade[:-1], atol=1e-9)
 
 
 @settings(max_examples=100, deadline=None)
