@@ -144,6 +144,124 @@ def show_route(
 # --- commands contributed by other packages are registered below this line ---
 
 
+@show_app.command("machine")
+def show_machine(
+    name: Annotated[str, typer.Argument(help="machine preset (pmsm-300kw, im-300kw) or a machine TOML")],
+    plot: Annotated[Path | None, typer.Option(help="write a PNG: efficiency map, torque envelope, idle loss")] = None,
+    set_: SetOption = None,
+) -> None:
+    """Show a machine: rated figures, envelope corners and loss-fit quality per speed band."""
+    from .powertrain import ElectricMachine
+    from .powertrain.summary import fit_band_rows, rated_rows
+    from .specs import load_machine
+
+    m = ElectricMachine(load_machine(name, set_ or []))
+    console.print(_table(f"{m.spec.name}: {m.spec.description}", rated_rows(m)))
+    t = Table(title="loss fit a*T^2 + b*T + c over the feasible torques (study eq 4.5-4.6)", title_justify="left")
+    for col, just in (("speed band", "right"), ("min R^2", "right"), ("at", "right"), ("max fit error / peak loss", "right")):
+        t.add_column(escape(col), justify=just)
+    for row in fit_band_rows(m):
+        t.add_row(*(escape(c) for c in row))
+    console.print(t)
+    if plot is not None:
+        from .plots.machine import plot_machine_map
+
+        plot_machine_map(m, plot)
+        console.print(f"wrote {plot}")
+
+
+@app.command("allocate")
+def allocate_cmd(
+    vehicle: Annotated[str, typer.Option(help="vehicle preset or TOML file")] = "rigid-4x4",
+    speed_kmh: Annotated[float, typer.Option("--speed-kmh", help="vehicle speed [km/h]")] = 70.0,
+    force_kn: Annotated[float, typer.Option("--force-kn", help="total force request [kN], < 0 = braking")] = 12.0,
+    mu: Annotated[float, typer.Option(help="tyre-road friction coefficient [-]")] = 0.5,
+    lat_acc: Annotated[float, typer.Option("--lat-acc", help="lateral acceleration [m/s^2]")] = 0.0,
+    strategy: Annotated[str, typer.Option(help="efu, plm, ilplm, ilplm-exact or all")] = "all",
+    set_: SetOption = None,
+) -> None:
+    """Allocate one force request and explain it: per-axle forces, active constraints, losses."""
+    import math
+
+    import numpy as np
+
+    from .control.allocation import (
+        allocate,
+        build_problem,
+        ilplm_params,
+        static_axle_loads,
+        strategy_names,
+    )
+    from .specs import load_vehicle
+    from .units import kmh_to_mps
+
+    for opt, val, ok, rule in (
+        ("--speed-kmh", speed_kmh, math.isfinite(speed_kmh) and 0.0 <= speed_kmh <= 250.0, "0..250 km/h"),
+        ("--force-kn", force_kn, math.isfinite(force_kn) and abs(force_kn) <= 2000.0, "-2000..2000 kN"),
+        ("--mu", mu, math.isfinite(mu) and 0.0 < mu <= 2.0, "greater than 0 and at most 2"),
+        ("--lat-acc", lat_acc, math.isfinite(lat_acc) and abs(lat_acc) <= 15.0, "-15..15 m/s^2"),
+    ):
+        if not ok:
+            raise InputError(f"must be {rule}", source=f"option {opt}", value=val)
+    names = strategy_names() if strategy == "all" else [strategy]
+    for s in names:
+        if s not in strategy_names():
+            raise InputError(f"unknown strategy; valid: all, {', '.join(strategy_names())}", source="option --strategy", value=s)
+    v = load_vehicle(vehicle, set_ or [])
+    speed = kmh_to_mps(speed_kmh)
+    force = force_kn * 1e3
+    # quasi-static: longitudinal transfer from a = F/m, lateral force shared by static load
+    fz = static_axle_loads(v, accel_mps2=force / v.mass_kg)
+    share = np.array([a.static_load_kg for a in v.axles]) / v.mass_kg
+    fy = v.mass_kg * lat_acc * share
+    prob = build_problem(v, axle_speed_mps=speed, axle_fz_n=fz, axle_fy_n=fy, mu=mu, force_request_n=force)
+    params = ilplm_params(v)
+    def kn(x: float) -> str:
+        return f"{round(x / 1e3, 3) + 0.0:.3f}"  # + 0.0 turns -0.000 into 0.000
+
+    head = Table(title=f"{v.name}: {speed_kmh:g} km/h, request {force_kn:g} kN, mu {mu:g}, a_y {lat_acc:g} m/s^2", title_justify="left")
+    head.add_column("axle", style="cyan")
+    for col in ("Fz [kN]", "Fy [kN]", "h [kN]", "machine min..max [kN]", "brake max [kN]"):
+        head.add_column(escape(col), justify="right")
+    for i in range(v.n_axles):
+        head.add_row(
+            str(i + 1),
+            f"{fz[i] / 1e3:.1f}",
+            f"{fy[i] / 1e3:.1f}",
+            f"{prob.friction_limit_n[i] / 1e3:.1f}",
+            f"{prob.em_force_min_n[i] / 1e3:.1f}..{prob.em_force_max_n[i] / 1e3:.1f}" if v.axles[i].driven else "-",
+            f"{-prob.brake_force_min_n[i] / 1e3:.0f}",
+        )
+    console.print(head)
+    console.print("h = sqrt((mu Fz)^2 - Fy^2): friction left for |machine + brake| on the axle", highlight=False)
+    for s in names:
+        r = allocate(prob, s, params=params)
+        t = Table(title=f"{s}: {r.status}, unmet {kn(r.unmet_n)} kN", title_justify="left")
+        t.add_column("axle", style="cyan")
+        for col in ("machine [kN]", "brake [kN]", "sum [kN]", "machine", "machine loss [kW]", "brake heat [kW]"):
+            t.add_column(escape(col), justify="right")
+        for i in range(v.n_axles):
+            state = ("on" if r.em_on[i] else "off") if v.axles[i].driven else "-"
+            t.add_row(
+                str(i + 1),
+                kn(r.em_force_n[i]),
+                kn(r.brake_force_n[i]),
+                kn(r.axle_force_n[i]),
+                state,
+                kn(r.em_loss_w[i]),
+                kn(r.brake_loss_w[i]),
+            )
+        console.print(t)
+        active = "; ".join(r.active_constraints) or "none"
+        console.print(f"  active constraints: {escape(active)}", highlight=False, soft_wrap=True)
+        console.print(
+            f"  loss {kn(r.total_loss_w)} kW = machines (load) {kn(r.em_load_loss_w)}"
+            f" + machines (idle) {kn(r.em_idle_loss_w)} + brakes {kn(r.brake_loss_total_w)} kW",
+            highlight=False,
+            soft_wrap=True,
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``axlewise`` console script."""
     try:

@@ -8,7 +8,8 @@ whose integrator stops while the request is saturated (conditional integration, 
 Lateral: a preview path follower. The road-wheel angle is a curvature feed-forward on the
 curvature previewed half the preview distance ahead, delta_ff = (L_eff + K_us v^2) kappa,
 plus feedback on the lateral deviation predicted at the preview point,
-e_p = e_y + v T_p e_psi + (v T_p)^2 / 2 (r/v - kappa), and on the heading error.
+e_p = e_y + v T_p chi + (v T_p)^2 / 2 (r/v - kappa), and on the course error
+chi = e_psi + atan(v_y/v_x) (the direction of travel relative to the road).
 """
 
 from __future__ import annotations
@@ -84,7 +85,7 @@ def steering_angle_rad(
     speed_mps: float,
     yaw_rate_radps: float,
     lateral_deviation_m: float,
-    heading_error_rad: float,
+    course_error_rad: float,
     curvature_ahead_1pm: float,
     preview_time_s: float,
     wheelbase_m: float,
@@ -93,11 +94,16 @@ def steering_angle_rad(
     heading_gain: float,
     steer_max_rad: float,
 ) -> float:
-    """Road-wheel steering angle [rad] of the preview path follower (left positive)."""
+    """Road-wheel steering angle [rad] of the preview path follower (left positive).
+
+    ``course_error_rad`` is the direction of the CoG velocity relative to the road tangent,
+    e_psi + atan(v_y / v_x): in steady cornering the body yaws by the sideslip angle against
+    its path, so feeding back the yaw (heading) error alone would hold a standing offset.
+    """
     v = max(speed_mps, 1.0)
     dp = v * preview_time_s
     kappa_vehicle = yaw_rate_radps / v
-    e_pred = lateral_deviation_m + dp * heading_error_rad + 0.5 * dp * dp * (kappa_vehicle - curvature_ahead_1pm)
+    e_pred = lateral_deviation_m + dp * course_error_rad + 0.5 * dp * dp * (kappa_vehicle - curvature_ahead_1pm)
     delta = (wheelbase_m + understeer_gradient_rad_per_mps2 * v * v) * curvature_ahead_1pm
-    delta -= deviation_gain_1pm * e_pred + heading_gain * heading_error_rad
+    delta -= deviation_gain_1pm * e_pred + heading_gain * course_error_rad
     return min(max(delta, -steer_max_rad), steer_max_rad)

@@ -105,3 +105,47 @@ def loss_off_kernel(params, map_speed, n_speed, map_torque, n_torque, map_loss, 
             params, map_speed, n_speed, map_torque, n_torque, map_loss, speed_radps, 0.0
         )
     return drag
+
+
+# --------------------------------------------------------------------------- row-indexed twins
+# The simulation looks losses up every plant step; indexing the padded per-axle tables by row
+# avoids creating array views (and their reference counting) in the hot path.
+
+
+@njit(cache=True)
+def _cell_row(axis, row, n, x):
+    """``k`` with ``axis[row, k] <= x <= axis[row, k+1]`` by bisection (``x`` inside)."""
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if axis[row, mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def bilinear_row(x_axis, y_axis, values, row, nx, ny, x, y):
+    """:func:`bilinear` on row ``row`` of padded tables (``x_axis[row]``, ``values[row]``)."""
+    x0 = x_axis[row, 0]
+    x1 = x_axis[row, nx - 1]
+    y0 = y_axis[row, 0]
+    y1 = y_axis[row, ny - 1]
+    tx = TORQUE_TOL * max(abs(x0), abs(x1), 1.0)
+    ty = TORQUE_TOL * max(abs(y0), abs(y1), 1.0)
+    if x < x0 - tx or x > x1 + tx or y < y0 - ty or y > y1 + ty:
+        return np.nan
+    x = min(max(x, x0), x1)
+    y = min(max(y, y0), y1)
+    i = _cell_row(x_axis, row, nx, x)
+    j = _cell_row(y_axis, row, ny, y)
+    u = (x - x_axis[row, i]) / (x_axis[row, i + 1] - x_axis[row, i])
+    v = (y - y_axis[row, j]) / (y_axis[row, j + 1] - y_axis[row, j])
+    return (
+        (1.0 - u) * (1.0 - v) * values[row, i, j]
+        + u * (1.0 - v) * values[row, i + 1, j]
+        + (1.0 - u) * v * values[row, i, j + 1]
+        + u * v * values[row, i + 1, j + 1]
+    )

@@ -22,10 +22,29 @@ import numpy as np
 from numba import njit
 
 from ..specs import VehicleSpec
+from .analytic import normalised_loss
 from .battery import battery_power_w
 from .drive import DriveUnit, _drive_fit_array, _off_array
-from .envelope import N_PARAM, P_DRAG, first_order_step, is_overspeed, torque_limits_nm
-from .lookup import loss_off_kernel, loss_on_kernel
+from .envelope import (
+    KIND_PMSM,
+    MODEL_GRID,
+    MODEL_PMSM,
+    N_PARAM,
+    P_CURRENT_CAP,
+    P_DRAG,
+    P_FWR,
+    P_KIND,
+    P_MODEL,
+    P_POWER,
+    P_TORQUE,
+    P_WBASE,
+    P_WMAX,
+    SPEED_TOL,
+    first_order_step,
+    is_overspeed,
+    torque_limits_nm,
+)
+from .lookup import bilinear_row
 from .machine import N_FIT
 from .transmission import motor_torque_nm as _motor_torque
 from .transmission import transmission_loss_w as _trans_loss
@@ -209,7 +228,7 @@ def machine_torque_limits_nm(tables, axle_index, motor_speed_radps):
     """Torque envelope ``(tmin <= 0, tmax >= 0)`` [N m] of an axle's machine at a rotor speed."""
     if tables.driven[axle_index] == 0:
         return 0.0, 0.0
-    return torque_limits_nm(tables.machine_params[axle_index], motor_speed_radps)
+    return torque_limits_nm(tables.machine_params[axle_index], motor_speed_radps)  # one view per control step
 
 
 @njit(cache=True)
@@ -220,23 +239,41 @@ def machine_loss_w(tables, axle_index, motor_speed_radps, motor_torque_nm):
     NaN over max speed or outside the map's torque range (never extrapolated); 0 for an
     undriven axle.
     """
+    # called every plant step: scalars and the NamedTuple only (passing separate array
+    # arguments to a compiled call costs ~20 ns each in reference counting)
     i = axle_index
     if tables.driven[i] == 0:
         return 0.0
-    return loss_on_kernel(tables.machine_params[i], tables.map_speed_radps[i], tables.map_n_speed[i],
-                          tables.map_torque_nm[i], tables.map_n_torque[i], tables.map_loss_w[i],
-                          motor_speed_radps, motor_torque_nm)
+    mp = tables.machine_params
+    if abs(motor_speed_radps) > mp[i, P_WMAX] * (1.0 + SPEED_TOL):
+        return np.nan
+    if mp[i, P_MODEL] != MODEL_GRID:
+        w = abs(motor_speed_radps) / mp[i, P_WBASE]
+        t = motor_torque_nm / mp[i, P_TORQUE]
+        return normalised_loss(w, t, mp[i, P_FWR], mp[i, P_MODEL] == MODEL_PMSM, mp[i, P_CURRENT_CAP] > 0.5) * mp[i, P_POWER]
+    w = abs(motor_speed_radps)
+    t = motor_torque_nm if motor_speed_radps >= 0.0 else -motor_torque_nm
+    return bilinear_row(tables.map_speed_radps, tables.map_torque_nm, tables.map_loss_w, i,
+                        tables.map_n_speed[i], tables.map_n_torque[i], w, t)
 
 
 @njit(cache=True)
 def machine_loss_off_w(tables, axle_index, motor_speed_radps):
-    """Loss [W] of an axle's machine switched off with its rotor connected (NaN over max speed)."""
+    """Loss [W] of an axle's machine switched off with its rotor connected (NaN over max speed).
+
+    PMSM: the loss at zero torque (magnet iron loss; above base speed the inverter keeps its
+    field-weakening current), see :func:`.lookup.loss_off_kernel`; IM: none. Both: drag x speed.
+    """
     i = axle_index
     if tables.driven[i] == 0:
         return 0.0
-    return loss_off_kernel(tables.machine_params[i], tables.map_speed_radps[i], tables.map_n_speed[i],
-                           tables.map_torque_nm[i], tables.map_n_torque[i], tables.map_loss_w[i],
-                           motor_speed_radps)
+    mp = tables.machine_params
+    if abs(motor_speed_radps) > mp[i, P_WMAX] * (1.0 + SPEED_TOL):
+        return np.nan
+    drag = mp[i, P_DRAG] * abs(motor_speed_radps)
+    if mp[i, P_KIND] == KIND_PMSM:
+        return drag + machine_loss_w(tables, i, motor_speed_radps, 0.0)
+    return drag
 
 
 @njit(cache=True)

@@ -18,6 +18,7 @@ class DriverSpec(Spec):
     speed_ki_n_per_m: float = Field(default=800.0, ge=0, description="I gain on speed error [N/m]")
     speed_preview_s: float = Field(default=1.0, ge=0, le=10)
     lateral_preview_s: float = Field(default=1.0, gt=0, le=5)
+    steer_rate_max_radps: float = Field(default=0.5, gt=0, le=10, description="road-wheel angle rate limit [rad/s]")
     lateral_deviation_gain_1pm: float = Field(default=0.03, ge=0, description="[rad/m]")
     heading_error_gain: float = Field(default=1.0, ge=0, description="[rad/rad]")
     lateral_acceleration_max_mps2: float = Field(

@@ -1,0 +1,70 @@
+"""Wheel-force allocation between e-machines and friction brakes (study chapter 4).
+
+Strategies (registered by name, one compiled signature, see :mod:`.registry`):
+
+* ``efu`` - equal friction utilisation with overflow (§4.3, Fig 4.3);
+* ``plm`` - power-loss minimisation, exact structured QP solver (§4.1, eq 4.1-4.23);
+* ``ilplm`` - the study's idle-loss logic (§4.2, Fig 4.2);
+* ``ilplm-exact`` - global optimum over machine on/off sets, optional hysteresis.
+
+>>> from axlewise.control.allocation import AllocationProblem, allocate
+"""
+
+from .build import build_problem, fill_problem, ilplm_params, static_axle_loads
+from .efu import efu
+from .fast import Allocator, pack
+from .ilplm import ilplm, ilplm_exact
+from .plm import plm
+from .problem import (
+    FLAG_NAMES,
+    PARAMS_SIZE,
+    STATE_SIZE,
+    STATUS_INFEASIBLE,
+    STATUS_NAMES,
+    STATUS_OPTIMAL,
+    STATUS_SATURATED,
+    Allocation,
+    AllocationArrays,
+    AllocationProblem,
+    ProblemArrays,
+    make_params,
+    new_output,
+    new_problem_arrays,
+    new_state,
+)
+from .qp import solve_masked
+from .registry import STRATEGIES, allocate, get_strategy, register_strategy, strategy_names
+
+__all__ = [
+    "FLAG_NAMES",
+    "PARAMS_SIZE",
+    "STATE_SIZE",
+    "STATUS_INFEASIBLE",
+    "STATUS_NAMES",
+    "STATUS_OPTIMAL",
+    "STATUS_SATURATED",
+    "STRATEGIES",
+    "Allocation",
+    "Allocator",
+    "AllocationArrays",
+    "AllocationProblem",
+    "ProblemArrays",
+    "allocate",
+    "build_problem",
+    "efu",
+    "fill_problem",
+    "get_strategy",
+    "ilplm",
+    "ilplm_exact",
+    "ilplm_params",
+    "make_params",
+    "new_output",
+    "new_problem_arrays",
+    "new_state",
+    "pack",
+    "plm",
+    "register_strategy",
+    "solve_masked",
+    "static_axle_loads",
+    "strategy_names",
+]

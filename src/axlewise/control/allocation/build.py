@@ -1,0 +1,210 @@
+"""Build an allocation problem from the vehicle topology and the current state.
+
+Two builders with the same content:
+
+* :func:`build_problem` (Python) - from a :class:`~axlewise.specs.VehicleSpec` through
+  ``axlewise.powertrain.DriveUnit``; for the CLI, notebooks and tests.
+* :func:`fill_problem` (compiled) - fills a :class:`~.problem.ProblemArrays` in place from the
+  powertrain's compiled tables (``axlewise.powertrain.build_drive_tables`` /
+  ``drive_coefficients``); for the simulation loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ...errors import InputError
+from ...specs import GRAVITY_MPS2, VehicleSpec
+from .problem import AllocationProblem, make_params
+
+try:  # the powertrain package is written in parallel; fill_problem needs it only when called
+    from axlewise.powertrain import drive_coefficients as _drive_coefficients
+except (ImportError, AttributeError):  # pragma: no cover - depends on the tree's state
+    _drive_coefficients = None
+
+#: The study's brake regulariser a_brk (§4.1.1: "very small, on the order of 1e-5") [W/N^2].
+BRAKE_LOSS_A_W_PER_N2 = 1e-5
+
+
+def friction_limit_n(mu, axle_fz_n, axle_fy_n):
+    """Longitudinal force still available on an axle [N] (eq 4.7/4.8, per axle).
+
+    ``h_i = sqrt((mu Fz_i)^2 - Fy_i^2)``, and 0 when the lateral force already uses the whole
+    friction circle. (The study writes eq 4.7 as a sum over axles; the constraint of eq 4.4 is
+    per axle, so we keep one h per axle.)
+
+    Parameters
+    ----------
+    mu : float or ndarray
+        Tyre-road friction coefficient [-].
+    axle_fz_n, axle_fy_n : float or ndarray
+        Vertical and lateral axle force [N].
+    """
+    fx_lim = mu * np.asarray(axle_fz_n, dtype=np.float64)  # eq 4.8
+    return np.sqrt(np.maximum(fx_lim * fx_lim - np.asarray(axle_fy_n, dtype=np.float64) ** 2, 0.0))
+
+
+def static_axle_loads(vehicle: VehicleSpec, accel_mps2: float = 0.0) -> np.ndarray:
+    """Quasi-static vertical axle loads [N] with longitudinal load transfer.
+
+    The static loads come from ``axles[i].static_load_kg``. The pitch moment ``m a h_cog`` is
+    shared by the axles as ``dFz_i = m a h w_i (x_i - x_cog) / sum_j w_j (x_j - x_cog)^2`` with
+    ``w_i`` the static load shares - the solution of the (statically indeterminate) moment and
+    force balance for suspensions whose stiffness is proportional to their static load; exact
+    for two axles. Simplification for the allocation CLI; the vehicle plant owns the real model.
+
+    Parameters
+    ----------
+    vehicle
+        The vehicle.
+    accel_mps2
+        Longitudinal acceleration [m/s^2] (positive forward: loads move rearwards).
+    """
+    w = np.array([a.static_load_kg for a in vehicle.axles], dtype=np.float64)
+    x = np.array([a.x_m for a in vehicle.axles], dtype=np.float64)
+    fz = w * GRAVITY_MPS2
+    x_cg = float(np.sum(w * x) / np.sum(w))
+    k = w * (x - x_cg)
+    denom = float(np.sum(w * (x - x_cg) ** 2))
+    fz = fz + vehicle.mass_kg * accel_mps2 * vehicle.cog_height_m * k / denom
+    return np.maximum(fz, 0.0)
+
+
+def ilplm_params(vehicle: VehicleSpec, *, min_dwell_s: float = 0.0, loss_margin_w: float = 0.0) -> np.ndarray:
+    """Strategy parameters with the cruise machines taken from the drive units' roles (§3.1)."""
+    cruise = tuple(i for i, a in enumerate(vehicle.axles) if a.drive is not None and a.drive.role == "cruise")
+    return make_params(min_dwell_s=min_dwell_s, loss_margin_w=loss_margin_w, cruise_axles=cruise)
+
+
+def _per_axle(value, n: int, name: str, *, minimum: float | None = None) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError("must be a number or one number per axle", location=name, value=value) from None
+    if arr.size == 1:
+        arr = np.full(n, float(arr[0]))
+    if arr.size != n:
+        raise InputError(f"needs one value per axle ({n} axles)", location=name, value=arr.tolist())
+    bad = np.flatnonzero(~np.isfinite(arr) | ((arr < minimum) if minimum is not None else False))
+    if bad.size:
+        rule = "finite" if minimum is None else f"finite and >= {minimum:g}"
+        raise InputError(f"must be {rule}", location=f"{name}[{bad[0]}]", value=float(arr[bad[0]]))
+    return arr
+
+
+def build_problem(
+    vehicle: VehicleSpec,
+    *,
+    axle_speed_mps,
+    axle_fz_n,
+    axle_fy_n=0.0,
+    mu: float,
+    force_request_n: float,
+    brake_loss_a_w_per_n2: float = BRAKE_LOSS_A_W_PER_N2,
+) -> AllocationProblem:
+    """The allocation problem of ``vehicle`` in its current state.
+
+    Parameters
+    ----------
+    vehicle
+        Topology: axles with optional drive units, brakes and tyres (rolling radius).
+    axle_speed_mps
+        Axle speed [m/s]: one value for all axles or one per axle, >= 0.
+    axle_fz_n
+        Vertical load per axle [N], >= 0.
+    axle_fy_n
+        Lateral force per axle [N] (one value for all or one per axle).
+    mu
+        Tyre-road friction coefficient [-], > 0.
+    force_request_n
+        Total longitudinal force request [N].
+    brake_loss_a_w_per_n2
+        Brake regulariser a_brk [W/N^2] (study §4.1.1: about 1e-5).
+    """
+    from axlewise.powertrain import DriveUnit
+
+    n = vehicle.n_axles
+    v = _per_axle(axle_speed_mps, n, "axle_speed_mps", minimum=0.0)
+    fz = _per_axle(axle_fz_n, n, "axle_fz_n", minimum=0.0)
+    fy = _per_axle(axle_fy_n, n, "axle_fy_n")
+    if not (isinstance(mu, int | float) and math.isfinite(mu) and 0.0 < mu <= 2.0):
+        raise InputError("friction coefficient must be in (0, 2]", location="mu", value=mu)
+    if not (math.isfinite(brake_loss_a_w_per_n2) and brake_loss_a_w_per_n2 >= 0.0):
+        raise InputError("must be >= 0 W/N^2", location="brake_loss_a_w_per_n2", value=brake_loss_a_w_per_n2)
+    cols = {k: np.zeros(n) for k in ("fmin", "fmax", "a", "b", "c", "off")}
+    for i, axle in enumerate(vehicle.axles):
+        if axle.drive is None:
+            continue
+        du = DriveUnit(axle.drive, axle.tyre.rolling_radius_m)
+        cols["fmin"][i] = min(float(du.force_min_n(v[i])), 0.0)
+        cols["fmax"][i] = max(float(du.force_max_n(v[i])), 0.0)
+        a, b, c, _r2 = du.loss_coefficients(v[i])
+        cols["a"][i] = max(float(a), 0.0)
+        cols["b"][i] = float(b)
+        cols["c"][i] = float(c)
+        cols["off"][i] = max(float(du.loss_off_w(v[i])), 0.0)
+    return AllocationProblem(
+        em_force_min_n=cols["fmin"],
+        em_force_max_n=cols["fmax"],
+        em_loss_a_w_per_n2=cols["a"],
+        em_loss_b_w_per_n=cols["b"],
+        em_loss_c_w=cols["c"],
+        em_loss_off_w=cols["off"],
+        brake_force_min_n=np.array([-a.brake.force_max_n for a in vehicle.axles]),
+        brake_loss_a_w_per_n2=np.full(n, float(brake_loss_a_w_per_n2)),
+        axle_speed_mps=v,
+        friction_limit_n=friction_limit_n(mu, fz, fy),
+        force_request_n=force_request_n,
+        axle_fz_n=fz,
+        source=f"vehicle {vehicle.name}",
+    )
+
+
+@njit(cache=True)
+def fill_problem(prob, tables, driven, brake_force_max_n, brake_loss_a_w_per_n2, axle_speed_mps, axle_fz_n, axle_fy_n, mu):
+    """Fill ``prob`` in place for the current state (compiled twin of :func:`build_problem`).
+
+    Parameters
+    ----------
+    prob : ProblemArrays
+        Arrays to overwrite (length n axles).
+    tables
+        Compiled drive tables from ``axlewise.powertrain.build_drive_tables(vehicle)``.
+    driven : int64[n]
+        1 where the axle has a drive unit.
+    brake_force_max_n, brake_loss_a_w_per_n2 : float64[n]
+        Brake capability (> 0) [N] and regulariser [W/N^2] per axle.
+    axle_speed_mps, axle_fz_n, axle_fy_n : float64[n]
+        Current axle speed [m/s], vertical and lateral axle force [N].
+    mu : float
+        Friction coefficient [-].
+    """
+    n = prob.em_force_min_n.shape[0]
+    for i in range(n):
+        v = max(axle_speed_mps[i], 0.0)
+        if driven[i] != 0:
+            fmin, fmax, a, b, c, off = _drive_coefficients(tables, i, v)
+            prob.em_force_min_n[i] = min(fmin, 0.0)
+            prob.em_force_max_n[i] = max(fmax, 0.0)
+            prob.em_loss_a_w_per_n2[i] = max(a, 0.0)
+            prob.em_loss_b_w_per_n[i] = b
+            prob.em_loss_c_w[i] = c
+            prob.em_loss_off_w[i] = max(off, 0.0)
+        else:
+            prob.em_force_min_n[i] = 0.0
+            prob.em_force_max_n[i] = 0.0
+            prob.em_loss_a_w_per_n2[i] = 0.0
+            prob.em_loss_b_w_per_n[i] = 0.0
+            prob.em_loss_c_w[i] = 0.0
+            prob.em_loss_off_w[i] = 0.0
+        prob.brake_force_min_n[i] = -brake_force_max_n[i]
+        prob.brake_loss_a_w_per_n2[i] = brake_loss_a_w_per_n2[i]
+        prob.axle_speed_mps[i] = v
+        fz = max(axle_fz_n[i], 0.0)
+        fx_lim = mu * fz  # eq 4.8
+        fy = axle_fy_n[i]
+        prob.friction_limit_n[i] = np.sqrt(max(fx_lim * fx_lim - fy * fy, 0.0))  # eq 4.7, per axle
+        prob.axle_fz_n[i] = fz

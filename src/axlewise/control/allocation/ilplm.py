@@ -1,0 +1,210 @@
+"""``ilplm`` (study §4.2, Fig 4.2) and ``ilplm-exact`` (global optimum over machine on/off sets).
+
+Both add the machines' idle losses to the PLM objective: a machine that is on costs ``c`` at
+zero force, one that is off costs ``em_loss_off_w`` (0 for an induction machine, the magnet and
+drag loss of a PMSM without clutch) and gives no force.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .evaluate import finish, machine_mask, objective_w, request_tolerance_n
+from .problem import (
+    PARAM_CRUISE_MASK,
+    PARAM_LOSS_MARGIN_W,
+    PARAM_MIN_DWELL_S,
+    STATE_MASK,
+    STATE_SWITCH_TIME0,
+)
+from .qp import solve_masked
+
+
+@njit(cache=True)
+def cruise_mask(prob, params):
+    """Bit mask of the cruise machines.
+
+    From ``params[PARAM_CRUISE_MASK]`` when >= 0 (the builder sets it from the drive units'
+    roles); otherwise inferred: the machines with the largest switched-off loss (a PMSM without
+    clutch cannot shed its magnet loss, so it is the one the study keeps on - §3.1), or the
+    frontmost machine when all switched-off losses are equal.
+    """
+    mm = machine_mask(prob)
+    if params[PARAM_CRUISE_MASK] >= 0.0:
+        return int(params[PARAM_CRUISE_MASK]) & mm
+    n = prob.em_force_min_n.shape[0]
+    worst = -1.0
+    best = -1.0
+    for i in range(n):
+        if (mm >> i) & 1:
+            worst = max(worst, prob.em_loss_off_w[i])
+            best = prob.em_loss_off_w[i] if best < 0.0 else min(best, prob.em_loss_off_w[i])
+    m = 0
+    if worst > best:
+        for i in range(n):
+            if ((mm >> i) & 1 == 1) & (prob.em_loss_off_w[i] >= worst):
+                m |= 1 << i
+    else:
+        for i in range(n):
+            if (mm >> i) & 1:
+                return 1 << i
+    return m
+
+
+@njit(cache=True)
+def _keep(out):
+    """Copy the scratch solution into the result arrays (they hold the best so far)."""
+    for i in range(out.work_x.shape[0]):
+        out.em_force_n[i] = out.work_x[i]
+        out.brake_force_n[i] = out.work_y[i]
+
+
+@njit(cache=True)
+def _try(prob, request_n, em_mask, brake_mask, out, best_j, best_em):
+    """Solve one configuration; keep it (in ``out``) if it delivers and is cheaper."""
+    delivered = solve_masked(prob, request_n, em_mask, brake_mask, out.work, out.work_x, out.work_y)
+    if abs(request_n - delivered) > request_tolerance_n(request_n):
+        return best_j, best_em
+    j = objective_w(prob, em_mask, out.work_x, out.work_y)
+    if j < best_j:
+        _keep(out)
+        return j, em_mask
+    return best_j, best_em
+
+
+@njit(cache=True)
+def ilplm(prob, request_n, time_s, params, state, out):
+    """The study's ILPLM logic (Fig 4.2), for any number of cruise/startability machines.
+
+    1. If the cruise machines alone can deliver the request (each limited by its capability and
+       its axle's friction limit), compare (a) cruise machines only and (b) cruise machines plus
+       the friction brakes of the startability axles; take the lower total loss.
+    2. Otherwise compare (c) cruise machines plus startability-axle brakes and (d) cruise plus
+       startability machines; take the lower loss among those that deliver the request.
+    3. Otherwise (neither delivers it) run full PLM with every machine on and every brake.
+
+    Losses include idle losses (machines off cost ``em_loss_off_w``). Each configuration is
+    solved exactly by the PLM solver restricted to its actuators.
+
+    Returns
+    -------
+    int
+        Status code; the result is written into ``out``.
+    """
+    n = prob.em_force_min_n.shape[0]
+    mm = machine_mask(prob)
+    cm = cruise_mask(prob, params)
+    tm = mm & ~cm
+    everything = (1 << n) - 1
+    if cm == 0:
+        solve_masked(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
+        return finish(prob, request_n, everything, out.work_x, out.work_y, out)
+    tol = request_tolerance_n(request_n)
+    lo = 0.0
+    hi = 0.0
+    for i in range(n):
+        if (cm >> i) & 1:
+            h = prob.friction_limit_n[i]
+            lo += max(prob.em_force_min_n[i], -h)
+            hi += min(prob.em_force_max_n[i], h)
+    best_j = np.inf
+    best_em = -1
+    if (lo - tol <= request_n) & (request_n <= hi + tol):
+        best_j, best_em = _try(prob, request_n, cm, 0, out, best_j, best_em)
+        best_j, best_em = _try(prob, request_n, cm, tm, out, best_j, best_em)
+    else:
+        best_j, best_em = _try(prob, request_n, cm, tm, out, best_j, best_em)
+        best_j, best_em = _try(prob, request_n, cm | tm, 0, out, best_j, best_em)
+    if best_em < 0:
+        solve_masked(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
+        return finish(prob, request_n, everything, out.work_x, out.work_y, out)
+    # finish reads each axle's force before overwriting it, so it may work in place
+    return finish(prob, request_n, best_em, out.em_force_n, out.brake_force_n, out)
+
+
+@njit(cache=True)
+def _better(u1, j1, u2, j2, tol):
+    """Lexicographic: less unmet force first (beyond tolerance), then less loss."""
+    if u1 < u2 - tol:
+        return True
+    if u1 > u2 + tol:
+        return False
+    return j1 < j2
+
+
+@njit(cache=True)
+def ilplm_exact(prob, request_n, time_s, params, state, out):
+    """Global minimum of machine + idle + brake losses over all machine on/off sets.
+
+    Enumerates the 2^m on-sets of the m machines, solves PLM exactly on each (all brakes
+    available) and takes the least loss among the sets that deliver the most force.
+
+    Hysteresis (optional, for studying the switching the study reports in §5.4): with
+    ``params[PARAM_MIN_DWELL_S] > 0`` a machine that switched less than that long ago keeps its
+    state, and with ``params[PARAM_LOSS_MARGIN_W] > 0`` the on-set changes only if the new set
+    saves more than the margin. The current set and each machine's last switch time live in
+    ``state`` (see :func:`~.problem.new_state`); ``time_s`` is the current time. Hysteresis
+    never costs force: if the held set cannot deliver what another set can, the solver switches
+    at once.
+
+    Returns
+    -------
+    int
+        Status code; the result is written into ``out``.
+    """
+    n = prob.em_force_min_n.shape[0]
+    mm = machine_mask(prob)
+    everything = (1 << n) - 1
+    tol = request_tolerance_n(request_n)
+    dwell = params[PARAM_MIN_DWELL_S]
+    margin = params[PARAM_LOSS_MARGIN_W]
+    cur = int(state[STATE_MASK]) & mm if state[STATE_MASK] >= 0.0 else -1
+    g_mask = -1
+    g_u = np.inf
+    g_j = np.inf
+    r_mask = -1
+    r_u = np.inf
+    r_j = np.inf
+    c_u = np.inf
+    c_j = np.inf
+    sub = mm
+    while True:
+        delivered = solve_masked(prob, request_n, sub, everything, out.work, out.work_x, out.work_y)
+        u = abs(request_n - delivered)
+        j = objective_w(prob, sub, out.work_x, out.work_y)
+        if (g_mask < 0) | _better(u, j, g_u, g_j, tol):
+            g_mask, g_u, g_j = sub, u, j
+            _keep(out)
+        if cur >= 0:
+            if sub == cur:
+                c_u, c_j = u, j
+            changed = sub ^ cur
+            ok = True
+            for i in range(n):
+                if ((changed >> i) & 1 == 1) & (time_s - state[STATE_SWITCH_TIME0 + i] < dwell):
+                    ok = False
+            if ok & ((r_mask < 0) | _better(u, j, r_u, r_j, tol)):
+                r_mask, r_u, r_j = sub, u, j
+        if sub == 0:
+            break
+        sub = (sub - 1) & mm
+    chosen = g_mask
+    if cur >= 0:
+        if r_u > g_u + tol:
+            chosen = g_mask  # the held set would cost force: switch now
+        elif r_mask == cur:
+            chosen = cur
+        elif (c_u > r_u + tol) | (r_j < c_j - margin):
+            chosen = r_mask
+        else:
+            chosen = cur
+        changed = chosen ^ cur
+        for i in range(n):
+            if (changed >> i) & 1:
+                state[STATE_SWITCH_TIME0 + i] = time_s
+    state[STATE_MASK] = float(chosen)
+    if chosen == g_mask:  # kept during the enumeration; finish works in place
+        return finish(prob, request_n, chosen, out.em_force_n, out.brake_force_n, out)
+    solve_masked(prob, request_n, chosen, everything, out.work, out.work_x, out.work_y)
+    return finish(prob, request_n, chosen, out.work_x, out.work_y, out)

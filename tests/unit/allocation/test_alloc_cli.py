@@ -1,0 +1,53 @@
+"""`axlewise allocate`: explains an allocation; bad options exit 2 with one line."""
+
+from __future__ import annotations
+
+import pytest
+from alloc_helpers import install_fake_powertrain
+
+from axlewise.cli import main
+
+
+@pytest.fixture
+def powertrain(monkeypatch):
+    try:
+        from axlewise.powertrain import DriveUnit  # noqa: F401
+    except ImportError:
+        install_fake_powertrain(monkeypatch)
+
+
+def test_allocate_all_strategies(powertrain, capsys):
+    code = main(["allocate", "--vehicle", "rigid-4x4", "--speed-kmh", "70", "--force-kn", "12", "--mu", "0.5", "--lat-acc", "2.0"])
+    out = capsys.readouterr().out
+    assert code == 0
+    for s in ("efu", "plm", "ilplm", "ilplm-exact"):
+        assert f"{s}: optimal" in out
+    assert "machine switched off" in out  # ilplm idles the IM at 12 kN
+    assert "loss" in out and "brakes" in out
+
+
+def test_allocate_braking_6x4_one_strategy(powertrain, capsys):
+    code = main(["allocate", "--vehicle", "rigid-6x4", "--force-kn", "-150", "--mu", "0.3", "--strategy", "plm"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "plm:" in out and "efu:" not in out
+    assert "friction limit -h" in out
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--mu", "0"], "option --mu"),
+        (["--speed-kmh", "-5"], "option --speed-kmh"),
+        (["--force-kn", "nan"], "option --force-kn"),
+        (["--strategy", "greedy"], "option --strategy"),
+        (["--vehicle", "rigid-9x9"], "unknown vehicle"),
+        (["--set", "mass_kg=-3"], "mass_kg"),
+    ],
+)
+def test_allocate_bad_options(powertrain, capsys, args, words):
+    code = main(["allocate", *args])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert words in err
+    assert "Traceback" not in err
