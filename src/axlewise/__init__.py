@@ -1,6 +1,13 @@
-"""axlewise: wheel-torque coordination for heavy battery-electric trucks with several e-axles."""
+"""axlewise: wheel-torque coordination for heavy battery-electric trucks with several e-axles.
 
+>>> import axlewise as aw
+>>> result = aw.simulate(vehicle="rigid-4x4", route="r1758", strategy="ilplm", mu=0.4)  # doctest: +SKIP
+>>> aw.metrics.summary(result)  # doctest: +SKIP
+"""
+
+from . import metrics
 from .errors import InputError
+from .results import SimulationResult
 from .specs import load_machine, load_tyre, load_vehicle
 
 __version__ = "0.1.0"
@@ -13,4 +20,29 @@ def load_route(name_or_path, **kwargs):
     return _load(name_or_path, **kwargs)
 
 
-__all__ = ["InputError", "__version__", "load_machine", "load_route", "load_tyre", "load_vehicle"]
+def simulate(*args, **kwargs):
+    """Simulate one run of the closed loop; see :func:`axlewise.sim.simulate`."""
+    from .sim import simulate as _simulate
+
+    return _simulate(*args, **kwargs)
+
+
+def allocate(problem, strategy="plm", **kwargs):
+    """Allocate one force request; see :func:`axlewise.control.allocation.allocate`."""
+    from .control.allocation import allocate as _allocate
+
+    return _allocate(problem, strategy, **kwargs)
+
+
+__all__ = [
+    "InputError",
+    "SimulationResult",
+    "__version__",
+    "allocate",
+    "load_machine",
+    "load_route",
+    "load_tyre",
+    "load_vehicle",
+    "metrics",
+    "simulate",
+]

@@ -141,6 +141,74 @@ def show_route(
         console.print(f"wrote {plot}")
 
 
+@app.command("run")
+def run_cmd(
+    vehicle: Annotated[str, typer.Option(help="vehicle preset or TOML file")] = "rigid-4x4",
+    route: Annotated[str, typer.Option(help="built-in route or a route file (.csv, .vdri, .gpx, .toml)")] = "r1758",
+    strategy: Annotated[list[str] | None, typer.Option("--strategy", "-s", help="strategy to compare (repeat); default efu, plm, ilplm")] = None,
+    mu: Annotated[float, typer.Option(help="road friction coefficient [-]")] = 0.4,
+    set_: SetOption = None,
+    out: Annotated[Path | None, typer.Option(help="output folder; default out/<vehicle>_<route>_mu<mu>")] = None,
+    friction_circle_at: Annotated[float | None, typer.Option("--friction-circle-at", help="distance of the friction-circle figure [m]")] = None,
+) -> None:
+    """Simulate several strategies on one route and compare them (the study's evaluation)."""
+    import time
+
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .jobs import DEFAULT_STRATEGIES, run_comparison, summary_rows_for_terminal
+
+    strategies = strategy or list(DEFAULT_STRATEGIES)
+    folder = out or Path("out") / f"{Path(vehicle).stem}_{Path(route).stem}_mu{mu:g}"
+    t0 = time.perf_counter()
+    with Progress(
+        TextColumn("{task.description:<12}"), BarColumn(), TextColumn("{task.fields[km]:>7.2f} km"), TimeElapsedColumn(),
+        console=err_console, transient=False,
+    ) as bar:
+        tasks = {s: bar.add_task(s, total=1.0, km=0.0) for s in strategies}
+
+        def progress(s: str, d: float, total: float) -> None:
+            bar.update(tasks[s], completed=min(d / total, 1.0), km=d / 1e3)
+
+        comp = run_comparison(vehicle, route, strategies, mu, set_ or [], folder, friction_circle_at, progress)
+    wall = time.perf_counter() - t0
+    t = Table(title=f"{vehicle} on {route}, mu {mu:g} ({wall:.1f} s wall)", title_justify="left")
+    heads = {"stop_reason": "stop reason", "energy_battery_kwh": "battery energy [kWh]", "energy_em_kwh": "machine losses [kWh]",
+             "energy_transmission_kwh": "transmission [kWh]", "energy_slip_long_kwh": "tyre slip, long. [kWh]",
+             "energy_brake_kwh": "friction brakes [kWh]", "normalised_energy": "normalised energy [-]",
+             "index_study_p20": "P20 lateral index, study [-]", "index_min_axle_p20": "P20 lateral index, min axle [-]",
+             "switch_count": "machine switch-ons",
+             "closure_error": "energy closure [-]", "real_time_factor": "real-time factor"}
+    rows = summary_rows_for_terminal(comp.summary)
+    # one column per strategy: fits a narrow terminal and reads as a comparison
+    t.add_column("", style="cyan")
+    for r in rows:
+        t.add_column(escape(str(r["strategy"])), justify="right", no_wrap=True)
+
+    def fmt(c: str, v) -> str:
+        if isinstance(v, str):
+            return v
+        if v is None or v != v:
+            return "-"
+        if c == "closure_error":
+            return f"{v:.1e}"
+        if c in ("real_time_factor", "switch_count"):
+            return f"{v:.0f}"
+        if c == "normalised_energy":
+            return f"{v:.5f}"
+        return f"{v:.3f}"
+
+    for c, label in heads.items():
+        if rows and c in rows[0]:
+            t.add_row(escape(label), *(escape(fmt(c, r.get(c))) for r in rows))
+    console.print(t)
+    for s, why in comp.failures.items():
+        err_console.print(f"[bold red]run {s} failed:[/] {escape(why)}")
+    console.print(f"results, figures and report: {escape(str(folder))}/report.html")
+    if comp.failures:
+        raise typer.Exit(1)
+
+
 # --- commands contributed by other packages are registered below this line ---
 
 

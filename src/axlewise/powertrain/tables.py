@@ -173,7 +173,10 @@ def build_drive_tables(vehicle: VehicleSpec, n_speed: int = 201) -> DriveTables:
 
 
 # --------------------------------------------------------------------------- compiled lookups
-@njit(cache=True)
+# These run every plant step and take the whole DriveTables NamedTuple. A compiled call that
+# receives a NamedTuple of ~30 arrays pays for copying it and for reference counting each
+# array (hundreds of ns); inline="always" makes numba inline them at the IR level instead.
+@njit(cache=True, inline="always")
 def drive_overspeed(tables, axle_index, axle_speed_mps):
     """True when a driven axle's speed takes its machine over max speed."""
     i = axle_index
@@ -182,7 +185,7 @@ def drive_overspeed(tables, axle_index, axle_speed_mps):
     return abs(axle_speed_mps) > tables.speed_max_mps[i] * (1.0 + 1e-9)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def drive_coefficients(tables, axle_index, axle_speed_mps):
     """Allocator data of one axle's e-axle at an axle speed (linear interpolation in speed).
 
@@ -223,7 +226,7 @@ def drive_coefficients(tables, axle_index, axle_speed_mps):
     return fmin, fmax, a, b, c, off
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def machine_torque_limits_nm(tables, axle_index, motor_speed_radps):
     """Torque envelope ``(tmin <= 0, tmax >= 0)`` [N m] of an axle's machine at a rotor speed."""
     if tables.driven[axle_index] == 0:
@@ -231,7 +234,7 @@ def machine_torque_limits_nm(tables, axle_index, motor_speed_radps):
     return torque_limits_nm(tables.machine_params[axle_index], motor_speed_radps)  # one view per control step
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def machine_loss_w(tables, axle_index, motor_speed_radps, motor_torque_nm):
     """TRUE loss [W] of an axle's machine (on) at a rotor speed [rad/s] and torque [N m].
 
@@ -251,13 +254,19 @@ def machine_loss_w(tables, axle_index, motor_speed_radps, motor_torque_nm):
         w = abs(motor_speed_radps) / mp[i, P_WBASE]
         t = motor_torque_nm / mp[i, P_TORQUE]
         return normalised_loss(w, t, mp[i, P_FWR], mp[i, P_MODEL] == MODEL_PMSM, mp[i, P_CURRENT_CAP] > 0.5) * mp[i, P_POWER]
+    return _grid_loss_w(tables, i, motor_speed_radps, motor_torque_nm)
+
+
+@njit(cache=True, inline="always")
+def _grid_loss_w(tables, i, motor_speed_radps, motor_torque_nm):
+    """Measured-map loss of row ``i``: bilinear, mirrored for negative speed."""
     w = abs(motor_speed_radps)
     t = motor_torque_nm if motor_speed_radps >= 0.0 else -motor_torque_nm
     return bilinear_row(tables.map_speed_radps, tables.map_torque_nm, tables.map_loss_w, i,
                         tables.map_n_speed[i], tables.map_n_torque[i], w, t)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def machine_loss_off_w(tables, axle_index, motor_speed_radps):
     """Loss [W] of an axle's machine switched off with its rotor connected (NaN over max speed).
 
@@ -276,7 +285,7 @@ def machine_loss_off_w(tables, axle_index, motor_speed_radps):
     return drag
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def axle_motor_speed_radps(tables, axle_index, axle_speed_mps):
     """Rotor speed [rad/s] of an axle's machine: ``v gr / r`` (0 for an undriven axle)."""
     i = axle_index
@@ -285,7 +294,7 @@ def axle_motor_speed_radps(tables, axle_index, axle_speed_mps):
     return axle_speed_mps * tables.gear_ratio[i] / tables.wheel_radius_m[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def axle_motor_torque_nm(tables, axle_index, force_n, axle_speed_mps):
     """Motor torque [N m] for a wheel force: ``F r/(gr eta)`` driving, ``F r eta/gr`` regenerating."""
     i = axle_index
@@ -295,7 +304,7 @@ def axle_motor_torque_nm(tables, axle_index, force_n, axle_speed_mps):
                          tables.efficiency[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def axle_wheel_force_n(tables, axle_index, motor_torque_nm, axle_speed_mps):
     """Wheel force [N] from a motor shaft torque [N m] through the axle's gear."""
     i = axle_index
@@ -305,7 +314,7 @@ def axle_wheel_force_n(tables, axle_index, motor_torque_nm, axle_speed_mps):
                         tables.efficiency[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def axle_transmission_loss_w(tables, axle_index, force_n, axle_speed_mps):
     """Transmission loss [W] of an axle carrying a wheel force."""
     i = axle_index
@@ -314,13 +323,13 @@ def axle_transmission_loss_w(tables, axle_index, force_n, axle_speed_mps):
     return _trans_loss(force_n, axle_speed_mps, tables.efficiency[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def machine_torque_step(tables, axle_index, torque_nm, command_nm, dt_s):
     """Machine torque [N m] after one step of its first-order lag toward a command."""
     return first_order_step(torque_nm, command_nm, dt_s, tables.torque_time_constant_s[axle_index])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def axle_power_flow(tables, axle_index, axle_speed_mps, motor_torque_nm, state):
     """Power flow of one e-axle for a machine state and (lagged) motor torque.
 
@@ -347,7 +356,9 @@ def axle_power_flow(tables, axle_index, axle_speed_mps, motor_torque_nm, state):
     if tables.driven[i] == 0:
         return 0.0, 0.0, 0.0, 0.0, 0.0
     w = axle_speed_mps * tables.gear_ratio[i] / tables.wheel_radius_m[i]
-    if state == STATE_DECLUTCHED and tables.clutch[i] == 1:
+    # '&', not 'and': short-circuit operators in a function that takes this NamedTuple cost
+    # ~0.3 us per call in numba (extra reference counting on the branches)
+    if (state == STATE_DECLUTCHED) & (tables.clutch[i] == 1):
         return 0.0, 0.0, 0.0, 0.0, 0.0
     if state == STATE_ON:
         torque = motor_torque_nm
@@ -366,7 +377,7 @@ def axle_power_flow(tables, axle_index, axle_speed_mps, motor_torque_nm, state):
     return force, loss, trans, p_term, p_batt
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def axle_overspeed_flag(tables, axle_index, motor_speed_radps):
     """True when an axle's machine spins over its max speed."""
     if tables.driven[axle_index] == 0:

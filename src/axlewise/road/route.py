@@ -72,6 +72,7 @@ class Route:
     source: str = ""
     synthetic: bool = False
     turnaround_m: tuple[float, float] | None = None  # (start, end) of a U-turn joining two legs
+    start_speed_mps: float = 0.0  # speed at s = 0 (0: launch from standstill)
 
     def __post_init__(self) -> None:
         arrays = {}
@@ -169,6 +170,7 @@ class Route:
             source=self.source,
             synthetic=self.synthetic,
             turnaround_m=self.turnaround_m,
+            start_speed_mps=self.start_speed_mps,
         )
 
     def mirrored(self, turnaround_radius_m: float | None = 12.0, turnaround_speed_mps: float = 15 / 3.6) -> Route:
@@ -231,6 +233,7 @@ class Route:
             source=self.source,
             synthetic=self.synthetic,
             turnaround_m=turn,
+            start_speed_mps=self.start_speed_mps,
         )
 
     def to_pandas(self):

@@ -182,4 +182,5 @@ def circle_route(
         description=description,
         source=source,
         synthetic=True,
+        start_speed_mps=speed_mps,  # the study's test starts in steady state at 14.14 m/s
     )

@@ -1,0 +1,162 @@
+"""The main job: one vehicle on one route, several strategies, compared (``axlewise run``)."""
+
+from __future__ import annotations
+
+import re
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .errors import InputError
+from .io import atomic_path
+from .results import SimulationResult
+
+DEFAULT_STRATEGIES = ("efu", "plm", "ilplm")
+
+
+@dataclass
+class Comparison:
+    """Results of a comparison run, the summary table and the files written."""
+
+    results: dict[str, SimulationResult] = field(default_factory=dict)
+    failures: dict[str, str] = field(default_factory=dict)
+    summary: pd.DataFrame = field(default_factory=pd.DataFrame)
+    files: list[Path] = field(default_factory=list)
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_")
+
+
+def run_comparison(
+    vehicle: str = "rigid-4x4",
+    route: str = "r1758",
+    strategies: Sequence[str] = DEFAULT_STRATEGIES,
+    mu: float = 0.4,
+    overrides: Sequence[str] | None = None,
+    out_dir: str | Path | None = None,
+    friction_circle_at_m: float | None = None,
+    progress: Callable[[str, float, float], None] | None = None,
+    figures: bool = True,
+) -> Comparison:
+    """Simulate every strategy, summarise, and (with ``out_dir``) write results and a report.
+
+    A run that stops early keeps its partial result and its stop reason; a run that raises is
+    recorded in ``failures`` (and the summary) and does not stop the others. Bad inputs raise
+    :class:`InputError` before any run starts.
+    """
+    from . import metrics
+    from .control.allocation import strategy_names
+    from .road import load_route
+    from .sim import simulate
+    from .specs import load_vehicle
+
+    unknown = [s for s in strategies if s not in strategy_names()]
+    if unknown:
+        raise InputError(f"unknown strategy; valid names: {', '.join(strategy_names())}", source="option --strategy", value=unknown[0])
+    if not (0.0 < mu <= 1.5):
+        raise InputError("mu must be in (0, 1.5]", source="option --mu", value=mu)
+    veh_overrides = [o for o in (overrides or []) if not o.split("=", 1)[0].startswith(("sim.", "driver."))]
+    load_vehicle(vehicle, veh_overrides)  # validate before anything runs
+    rte = load_route(route)
+    out = Path(out_dir) if out_dir is not None else None
+    comp = Comparison()
+    rows = []
+    for s in strategies:
+        def cb(d: float, total: float, _s: str = s) -> None:
+            if progress is not None:
+                progress(_s, d, total)
+
+        try:
+            r = simulate(vehicle, rte, s, mu, overrides=list(overrides or []), progress=cb)
+        except InputError:
+            raise
+        except Exception as exc:  # a failing run is recorded, the others go on
+            comp.failures[s] = f"{type(exc).__name__}: {exc}"
+            rows.append({"strategy": s, "stop_reason": "error", "error": comp.failures[s], "traceback": traceback.format_exc(limit=3)})
+            continue
+        comp.results[s] = r
+        row = {"strategy": s, **metrics.summary(r)}
+        rows.append(row)
+        if out is not None:
+            comp.files.append(r.to_parquet(out / f"{_slug(s)}.parquet"))
+    comp.summary = pd.DataFrame(rows)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        p = out / "summary.csv"
+        with atomic_path(p) as tmp:
+            comp.summary.to_csv(tmp, index=False)
+        comp.files.append(p)
+        if figures and comp.results:
+            comp.files += write_figures(comp, out, friction_circle_at_m)
+    return comp
+
+
+def write_figures(comp: Comparison, out: Path, friction_circle_at_m: float | None = None) -> list[Path]:
+    """All figure types of the study's chapters 5-6 for the comparison, plus ``report.html``."""
+    from . import metrics
+    from .plots import results as rp
+    from .report import write_report
+
+    res = list(comp.results.values())
+    first = res[0]
+    which = "study"
+    fig_dir = out / "figures"
+    figs: list[tuple[str, Path]] = []
+
+    def add(caption: str, name: str, fig) -> None:
+        figs.append((caption, rp.save(fig, fig_dir / f"{name}.png")))
+
+    add("Distance vs time (study Fig 5.1/5.2)", "distance_time", rp.distance_time(res))
+    add("Limited force request vs driving resistance (Fig 5.3/5.4)", "force_request", rp.force_request(res))
+    add("Yaw rate and steering-wheel angle (Fig 5.5/5.6)", "yaw_rate_swa", rp.yaw_rate_and_swa(res))
+    add("Lateral deviation from the reference line (Fig 5.13)", "lateral_deviation", rp.lateral_deviation(res))
+    if friction_circle_at_m is None:
+        # where the first strategy has its least lateral margin (away from launch and U-turn)
+        idx = metrics.stability_indices(first)[which]
+        d = first.column("distance_m")
+        ok = np.isfinite(idx) & (d > 200.0)
+        friction_circle_at_m = float(d[ok][np.argmin(idx[ok])]) if ok.any() else float(d[-1] / 2)
+    for s, r in comp.results.items():
+        add(f"Friction circles at {friction_circle_at_m:.0f} m, {s} (Fig 5.7-5.12)", f"friction_circles_{_slug(s)}", rp.friction_circles(r, friction_circle_at_m))
+    for s, r in comp.results.items():
+        add(f"Lateral forces and limits per wheel, {s} (Fig 5.16/5.19)", f"lateral_forces_{_slug(s)}", rp.lateral_forces(r))
+    add("Lateral margin index over distance (Fig 5.17/5.20)", "indices", rp.indices_vs_distance(res, which))
+    add("Percent of samples vs index, time-weighted (Fig 5.18/5.21)", "percentile", rp.percentile_curves(res, which))
+    add("Percent of samples vs index, zoomed to 25 % (Fig A.2/A.4)", "percentile_zoom", rp.percentile_curves(res, which, zoom_percent=25.0))
+    add("Percent of samples vs the weakest axle's index (our variant)", "percentile_min_axle", rp.percentile_curves(res, "min_axle"))
+    add("Energy per loss category (Fig 5.22/5.23)", "energy", rp.energy_bars(res))
+    add("Machine losses per axle: switching (Fig 5.24/5.25)", "axle_losses", rp.axle_losses(res))
+    rows = comp.summary[comp.summary["strategy"].isin(list(comp.results))].to_dict("records")
+    md = first.metadata
+    add("Energy vs safety trade-off: P20 of the index vs normalised energy (Fig 6.1/6.2)", "tradeoff",
+        rp.tradeoff(rows, which, 20, title=f"trade-off ({md['vehicle']}, mu = {md['mu']:g}, {md['route']})"))
+    add("Energy vs safety trade-off with the weakest axle's index (our variant)", "tradeoff_min_axle",
+        rp.tradeoff(rows, "min_axle", 20, title=f"trade-off, min-axle index ({md['vehicle']}, mu = {md['mu']:g}, {md['route']})"))
+    cols = [c for c in ("strategy", "stop_reason", "time_s", "distance_m", "normalised_energy", "index_study_twa", "index_study_p20",
+                        "index_min_axle_p20", "energy_battery_kwh", "energy_em_kwh", "energy_transmission_kwh", "energy_slip_long_kwh",
+                        "energy_slip_lat_kwh", "energy_rolling_kwh", "energy_brake_kwh", "energy_aero_kwh", "energy_conversion_kwh",
+                        "switch_count", "lateral_deviation_max_m", "closure_error", "real_time_factor") if c in comp.summary.columns]
+    notes = [
+        f"{md['vehicle']} on {md['route']} at mu = {md['mu']:g}; strategies: {', '.join(comp.results)}.",
+        "Index (study): min(Index 1, Index 2) for two axles (eq 5.13), min(Index 1, Index 2 + Index 3) for three (eq 5.26); "
+        "min_axle: the weakest axle's index. P20: the value the index stays below 20 % of the time.",
+        "Normalised energy (eq 6.1): rolling + longitudinal slip + machines + transmission + brakes, over distance x mass x g.",
+    ]
+    if comp.failures:
+        notes.append("Failed runs: " + "; ".join(f"{k}: {v}" for k, v in comp.failures.items()))
+    rep = write_report(out / "report.html", f"axlewise: {md['vehicle']} on {md['route']}, mu {md['mu']:g}", comp.summary[cols], figs, notes)
+    return [p for _, p in figs] + [rep]
+
+
+def summary_rows_for_terminal(summary: pd.DataFrame) -> list[dict[str, Any]]:
+    """The few columns the terminal table shows, as records."""
+    keep = ["strategy", "stop_reason", "energy_battery_kwh", "energy_em_kwh", "energy_transmission_kwh", "energy_slip_long_kwh",
+            "energy_brake_kwh", "normalised_energy", "index_study_p20", "index_min_axle_p20", "switch_count", "closure_error",
+            "real_time_factor"]
+    return summary[[c for c in keep if c in summary.columns]].to_dict("records")

@@ -1,0 +1,135 @@
+"""Specs -> compiled arrays for the closed loop (the one place where the two layers meet)."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ..road import Route, plan_speed
+from ..specs import DriverSpec, SimSpec, VehicleSpec
+
+
+class RouteArrays(NamedTuple):
+    """Route profiles on a uniform distance grid ``k * ds_m`` (compiled lookups)."""
+
+    ds_m: float
+    length_m: float
+    curvature_1pm: np.ndarray
+    grade: np.ndarray
+    speed_ref_mps: np.ndarray
+    speed_limit_mps: np.ndarray
+    stops_s_m: np.ndarray
+    stops_duration_s: np.ndarray
+
+
+class ControlParams(NamedTuple):
+    """Driver, limiter, actuator, stop-condition and recorder settings as plain numbers."""
+
+    dt_s: float
+    dt_ctrl_s: float
+    controller_every: int
+    mu: float
+    kp: float
+    ki: float
+    speed_preview_s: float
+    preview_speed_min_mps: float
+    rolling_resistance_coefficient: float
+    lateral_preview_s: float
+    wheelbase_m: float
+    understeer_gradient: float
+    deviation_gain_1pm: float
+    heading_gain: float
+    steer_max_rad: float
+    steer_rate_max_radps: float
+    steering_ratio: float
+    limiter_study_form: bool
+    driven_f: np.ndarray
+    brake_force_max_n: np.ndarray
+    brake_time_constant_s: np.ndarray
+    brake_loss_a_w_per_n2: np.ndarray
+    hold_force_n: float
+    stop_window_m: float
+    stop_speed_mps: float
+    rollover_angle_rad: float
+    stall_speed_mps: float
+    stall_time_s: float
+    time_max_s: float
+    record_dt_s: float
+    record_ds_m: float
+
+
+#: the study's brake regulariser a_brk (§4.1.1: "on the order of 1e-5")
+BRAKE_LOSS_A_W_PER_N2 = 1e-5
+
+
+def build_route_arrays(route: Route, driver: DriverSpec, ds_m: float = 1.0) -> tuple[RouteArrays, float]:
+    """Uniform-grid route profiles plus the planned speed; also the planned trip time [s]."""
+    n = max(2, int(math.ceil(route.length_m / ds_m)) + 1)
+    s = np.linspace(0.0, route.length_m, n)
+    prof = route.at(s)
+    s_plan, v_plan = plan_speed(
+        route,
+        lateral_acceleration_max_mps2=driver.lateral_acceleration_max_mps2,
+        acceleration_max_mps2=driver.acceleration_max_mps2,
+        deceleration_max_mps2=driver.deceleration_max_mps2,
+        start_speed_mps=max(driver.launch_speed_mps, route.start_speed_mps),
+    )
+    v_ref = np.interp(s, s_plan, v_plan)
+    # trip time of the plan; standstills at stops and the launch count at a 1 m/s floor
+    t_plan = float(np.sum(np.diff(s) / np.maximum(0.5 * (v_ref[1:] + v_ref[:-1]), 1.0))) + float(np.sum(route.stops_duration_s))
+    arr = RouteArrays(
+        ds_m=float(s[1] - s[0]),
+        length_m=float(route.length_m),
+        curvature_1pm=np.ascontiguousarray(prof["curvature_1pm"]),
+        grade=np.ascontiguousarray(prof["grade"]),
+        speed_ref_mps=np.ascontiguousarray(v_ref),
+        speed_limit_mps=np.ascontiguousarray(prof["speed_limit_mps"]),
+        stops_s_m=np.ascontiguousarray(route.stops_s_m, dtype=np.float64),
+        stops_duration_s=np.ascontiguousarray(route.stops_duration_s, dtype=np.float64),
+    )
+    return arr, t_plan
+
+
+def build_control_params(vehicle: VehicleSpec, driver: DriverSpec, sim: SimSpec, time_max_s: float, *, limiter_study_form: bool = False) -> ControlParams:
+    """Flatten the driver, actuator and stop-condition settings."""
+    from ..vehicle.reference import bicycle_steady_state
+
+    every = max(1, int(round(1.0 / (sim.controller_rate_hz * sim.plant_dt_s))))
+    bic = bicycle_steady_state(vehicle, 20.0, sim)
+    loads = np.array([a.static_load_kg for a in vehicle.axles])
+    crr = float(np.sum(loads * np.array([a.tyre.rolling_resistance_coefficient for a in vehicle.axles])) / loads.sum())
+    return ControlParams(
+        dt_s=float(sim.plant_dt_s),
+        dt_ctrl_s=float(every * sim.plant_dt_s),
+        controller_every=every,
+        mu=float(sim.mu),
+        kp=float(driver.speed_kp_n_per_mps),
+        ki=float(driver.speed_ki_n_per_m),
+        speed_preview_s=float(driver.speed_preview_s),
+        preview_speed_min_mps=3.0,
+        rolling_resistance_coefficient=crr,
+        lateral_preview_s=float(driver.lateral_preview_s),
+        wheelbase_m=float(bic["equivalent_wheelbase_m"]),
+        understeer_gradient=float(bic["understeer_gradient_rad_per_mps2"]),
+        deviation_gain_1pm=float(driver.lateral_deviation_gain_1pm),
+        heading_gain=float(driver.heading_error_gain),
+        steer_max_rad=float(vehicle.steer_angle_max_rad),
+        steer_rate_max_radps=float(driver.steer_rate_max_radps),
+        steering_ratio=float(vehicle.steering_ratio),
+        limiter_study_form=bool(limiter_study_form),
+        driven_f=np.array([1.0 if a.driven else 0.0 for a in vehicle.axles]),
+        brake_force_max_n=np.array([a.brake.force_max_n for a in vehicle.axles]),
+        brake_time_constant_s=np.array([a.brake.time_constant_s for a in vehicle.axles]),
+        brake_loss_a_w_per_n2=np.full(vehicle.n_axles, BRAKE_LOSS_A_W_PER_N2),
+        hold_force_n=0.3 * vehicle.mass_kg * sim.gravity_mps2,
+        stop_window_m=2.0,
+        stop_speed_mps=0.3,
+        rollover_angle_rad=float(sim.rollover_angle_rad),
+        stall_speed_mps=float(sim.stall_speed_mps),
+        stall_time_s=float(sim.stall_time_s),
+        time_max_s=float(time_max_s),
+        record_dt_s=1.0 / float(sim.record_rate_hz),
+        record_ds_m=float(sim.record_every_m),
+    )

@@ -1,0 +1,455 @@
+"""The compiled closed loop (study Fig 3.6): route lookup, driver, limiter, allocation,
+actuators, plant, stop conditions and recorder, all inside one ``@njit`` function.
+
+The loop runs in chunks of simulated time (``t_chunk_end_s``) so the Python side can show
+progress and react to Ctrl-C between chunks; every quantity that must survive a chunk lives in
+the flat arrays ``loop`` (``L_*``) and ``axle_state`` (``X_*`` columns, one row per axle).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..control.allocation.build import fill_problem
+from ..control.allocation.problem import SUM_DELIVERED_N, SUM_UNMET_N
+from ..control.driver import (
+    interp_uniform,
+    longitudinal_request_n,
+    resistance_force_n,
+    steering_angle_rad,
+)
+from ..control.limiter import limit_force_request
+from ..powertrain.battery import battery_power_w, battery_step
+from ..powertrain.brakes import brake_force_step
+from ..powertrain.envelope import P_DRAG
+from ..powertrain.tables import (
+    STATE_DECLUTCHED,
+    STATE_OFF,
+    STATE_ON,
+    axle_motor_speed_radps,
+    axle_motor_torque_nm,
+    axle_overspeed_flag,
+    machine_loss_off_w,
+    machine_loss_w,
+    machine_torque_limits_nm,
+    machine_torque_step,
+)
+from ..powertrain.transmission import transmission_loss_w, wheel_force_n
+from ..vehicle.layout import (
+    IN_CURVATURE,
+    IN_GRADE,
+    IN_MU,
+    IN_STEER,
+    OUT_AX,
+    OUT_AY,
+    OUT_P_AERO,
+    OUT_P_BRAKE,
+    OUT_P_DRIVE,
+    OUT_P_ROLL_DAMPING,
+    OUT_P_ROLL_RES,
+    OUT_P_SLIP_X,
+    OUT_P_SLIP_Y,
+    S_E_AERO,
+    S_E_BRAKE,
+    S_E_DRIVE,
+    S_E_ROLL_DAMPING,
+    S_E_ROLL_RES,
+    S_E_SLIP_X,
+    S_E_SLIP_Y,
+    S_EPSI,
+    S_EY,
+    S_ROLL,
+    S_S,
+    S_VX,
+    S_VY,
+    S_WHEEL0,
+    S_YAW_RATE,
+    S_Z,
+    W_ALPHA,
+    W_FX,
+    W_FY,
+    W_FZ,
+    W_KAPPA,
+    in_brake,
+    in_drive,
+    out_wheel,
+)
+from ..vehicle.plant import mechanical_energy_njit, plant_step
+from . import columns as C
+
+# --------------------------------------------------------------------------- loop state
+L_TIME = 0
+L_STEP = 1
+L_NEXT_REC_T = 2
+L_NEXT_REC_S = 3
+L_INTEGRAL = 4
+L_SLOW_TIME = 5
+L_LAUNCHED = 6
+L_DWELL_LEFT = 7
+L_STOP_INDEX = 8
+L_FREQ = 9
+L_FSAT = 10
+L_FRES = 11
+L_DELTA = 12
+L_SOC = 13
+L_E_EM = 14
+L_E_TRANS = 15
+L_E_CONV = 16
+L_E_BATT = 17
+L_E_BATT_OUT = 18
+L_E_BATT_IN = 19
+L_STATUS = 20
+L_UNMET = 21
+L_FALLOC = 22
+L_VREF = 23
+L_STOP_CODE = 24
+L_N_REC = 25
+L_P_EM = 26
+L_P_TRANS = 27
+L_P_CONV = 28
+L_P_BATT = 29
+L_VLIM = 30
+L_KAPPA = 31
+L_GRADE = 32
+L_DWELLING = 33
+LOOP_SIZE = 34
+
+# per-axle actuator state
+X_TORQUE = 0
+X_TORQUE_CMD = 1
+X_MODE = 2
+X_BRAKE = 3
+X_BRAKE_CMD = 4
+X_FORCE = 5
+X_LOSS = 6
+X_TRANS = 7
+X_E_LOSS = 8
+X_OVERSPEED = 9
+X_FORCE_CMD = 10
+X_FZ = 11
+X_FY = 12
+X_HLIM = 13
+X_SPEED = 14
+AXLE_STATE_COLS = 15
+
+# stop codes (names in sim.run.STOP_NAMES)
+STOP_NONE = 0
+STOP_DISTANCE = 1
+STOP_ROLLOVER = 2
+STOP_STALL = 3
+STOP_TIME = 4
+STOP_NUMERICAL = 5
+STOP_BUFFER = 6
+
+
+@njit(cache=True)
+def _axle_loads(p, pout, axle_state):
+    """Axle vertical and lateral forces from the plant's last wheel outputs [N] (before the
+    first step they hold the static loads, set by the builder)."""
+    nw = p.n_wheels
+    for i in range(p.n_axles):
+        fz = pout[out_wheel(W_FZ, 2 * i, nw)] + pout[out_wheel(W_FZ, 2 * i + 1, nw)]
+        fy = pout[out_wheel(W_FY, 2 * i, nw)] + pout[out_wheel(W_FY, 2 * i + 1, nw)]
+        axle_state[i, X_FZ] = fz
+        axle_state[i, X_FY] = fy
+
+
+@njit(cache=True)
+def _axle_speed(p, state, i):
+    """Circumferential speed of an axle [m/s]: mean wheel spin x rolling radius."""
+    om = 0.5 * (state[S_WHEEL0 + 2 * i] + state[S_WHEEL0 + 2 * i + 1])
+    return om * p.rolling_radius_m[i]
+
+
+@njit(cache=True)
+def _controller(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, pout, loop, axle_state, fz, fy, speeds):
+    """One controller update: driver, limiter, allocation, actuator commands."""
+    n = p.n_axles
+    t = loop[L_TIME]
+    s = state[S_S]
+    v = state[S_VX]
+    kappa = interp_uniform(0.0, route.ds_m, route.curvature_1pm, s)
+    grade = interp_uniform(0.0, route.ds_m, route.grade, s)
+    v_ref = interp_uniform(0.0, route.ds_m, route.speed_ref_mps, s)
+    d_prev = max(v, ctrl.preview_speed_min_mps) * ctrl.speed_preview_s
+    v_ahead = interp_uniform(0.0, route.ds_m, route.speed_ref_mps, s + d_prev)
+    # a stop on the route: stand still for its duration, then go on
+    k = int(loop[L_STOP_INDEX])
+    # bitwise '&'/'|' on bools throughout: numba's short-circuit 'and'/'or' in functions that
+    # take NamedTuples of arrays cost ~0.3 us each (reference counting on the extra branches)
+    if k < route.stops_s_m.size:
+        near = (loop[L_DWELLING] == 0.0) & (s >= route.stops_s_m[k] - ctrl.stop_window_m) & (abs(v) < ctrl.stop_speed_mps)
+    else:
+        near = False
+    if near:
+        loop[L_DWELLING] = 1.0
+        loop[L_DWELL_LEFT] = route.stops_duration_s[k]
+    dwelling = loop[L_DWELLING] > 0.0
+    if dwelling:
+        v_ref = 0.0
+        v_ahead = 0.0
+    loop[L_VREF] = v_ref
+    loop[L_VLIM] = interp_uniform(0.0, route.ds_m, route.speed_limit_mps, s)
+    loop[L_KAPPA] = kappa
+    loop[L_GRADE] = grade
+    f_res = resistance_force_n(v, grade, p.mass_kg, p.gravity_mps2, p.air_density_kgpm3, p.drag_area_m2, ctrl.rolling_resistance_coefficient)
+    f_req, err = longitudinal_request_n(v, v_ref, v_ahead, d_prev, f_res, p.mass_kg, ctrl.kp, ctrl.ki, loop[L_INTEGRAL])
+    if dwelling:
+        f_req = -ctrl.hold_force_n
+    for i in range(n):
+        fz[i] = axle_state[i, X_FZ]
+        fy[i] = axle_state[i, X_FY]
+        speeds[i] = _axle_speed(p, state, i)
+    fill_problem(prob, tables, tables.driven, ctrl.brake_force_max_n, ctrl.brake_loss_a_w_per_n2, speeds, fz, fy, ctrl.mu)
+    f_sat = limit_force_request(f_req, prob.em_force_min_n, prob.em_force_max_n, prob.brake_force_min_n, fz, ctrl.driven_f, ctrl.mu, ctrl.limiter_study_form)
+    # conditional integration: the integrator only runs while the request is deliverable
+    if (not dwelling) & ((abs(f_sat - f_req) < 1e-6 * max(abs(f_req), 1.0)) | (err * f_req < 0.0)):
+        loop[L_INTEGRAL] += err * ctrl.dt_ctrl_s
+    loop[L_FREQ] = f_req
+    loop[L_FSAT] = f_sat
+    loop[L_FRES] = f_res
+    status = strategy(prob, f_sat, t, sparams, sstate, aout)
+    loop[L_STATUS] = status
+    loop[L_UNMET] = aout.summary[SUM_UNMET_N]
+    loop[L_FALLOC] = aout.summary[SUM_DELIVERED_N]
+    for i in range(n):
+        axle_state[i, X_HLIM] = prob.friction_limit_n[i]
+        axle_state[i, X_FORCE_CMD] = aout.em_force_n[i]
+        axle_state[i, X_BRAKE_CMD] = min(aout.brake_force_n[i], 0.0)
+        if tables.driven[i] == 0:
+            axle_state[i, X_MODE] = STATE_OFF
+            continue
+        if aout.em_on[i] != 0:
+            w = axle_motor_speed_radps(tables, i, speeds[i])
+            tq = axle_motor_torque_nm(tables, i, aout.em_force_n[i], speeds[i])
+            tmin, tmax = machine_torque_limits_nm(tables, i, w)
+            axle_state[i, X_TORQUE_CMD] = min(max(tq, tmin), tmax)
+            axle_state[i, X_MODE] = STATE_ON
+        else:
+            axle_state[i, X_TORQUE_CMD] = 0.0
+            axle_state[i, X_MODE] = STATE_DECLUTCHED if tables.clutch[i] == 1 else STATE_OFF
+    # steering: preview path follower on curvature ahead, deviation and heading error
+    kappa_ahead = interp_uniform(0.0, route.ds_m, route.curvature_1pm, s + 0.5 * max(v, 1.0) * ctrl.lateral_preview_s)
+    course = state[S_EPSI] + math.atan2(state[S_VY], max(abs(v), 1.0))
+    delta = steering_angle_rad(
+        v, state[S_YAW_RATE], state[S_EY], course, kappa_ahead, ctrl.lateral_preview_s,
+        ctrl.wheelbase_m, ctrl.understeer_gradient, ctrl.deviation_gain_1pm, ctrl.heading_gain, ctrl.steer_max_rad,
+    )
+    # the driver's hands: the steering angle cannot jump
+    dmax = ctrl.steer_rate_max_radps * ctrl.dt_ctrl_s
+    loop[L_DELTA] = min(max(delta, loop[L_DELTA] - dmax), loop[L_DELTA] + dmax)
+    if dwelling:
+        loop[L_DWELL_LEFT] -= ctrl.dt_ctrl_s
+        if loop[L_DWELL_LEFT] <= 0.0:
+            loop[L_DWELLING] = 0.0
+            loop[L_STOP_INDEX] += 1.0
+
+
+@njit(cache=True)
+def _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state):
+    """Write one recorder row (layout in :mod:`axlewise.sim.columns`)."""
+    r = rec[row]
+    r[C.C_TIME] = loop[L_TIME]
+    r[C.C_DIST] = state[S_S]
+    r[C.C_SPEED] = state[S_VX]
+    r[C.C_VY] = state[S_VY]
+    r[C.C_YAW_RATE] = state[S_YAW_RATE]
+    r[C.C_ROLL] = state[S_ROLL]
+    r[C.C_EY] = state[S_EY]
+    r[C.C_EPSI] = state[S_EPSI]
+    r[C.C_SWA] = loop[L_DELTA] * ctrl.steering_ratio
+    r[C.C_DELTA] = loop[L_DELTA]
+    r[C.C_VREF] = loop[L_VREF]
+    r[C.C_VLIM] = loop[L_VLIM]
+    r[C.C_KAPPA] = loop[L_KAPPA]
+    r[C.C_GRADE] = loop[L_GRADE]
+    r[C.C_ALT] = state[S_Z]
+    r[C.C_AX] = pout[OUT_AX]
+    r[C.C_AY] = pout[OUT_AY]
+    r[C.C_FREQ] = loop[L_FREQ]
+    r[C.C_FSAT] = loop[L_FSAT]
+    r[C.C_FRES] = loop[L_FRES]
+    r[C.C_FALLOC] = loop[L_FALLOC]
+    r[C.C_UNMET] = loop[L_UNMET]
+    r[C.C_STATUS] = loop[L_STATUS]
+    r[C.C_SOC] = loop[L_SOC]
+    r[C.C_P_DRIVE] = pout[OUT_P_DRIVE]
+    r[C.C_P_SLIP_X] = pout[OUT_P_SLIP_X]
+    r[C.C_P_SLIP_Y] = pout[OUT_P_SLIP_Y]
+    r[C.C_P_ROLL] = pout[OUT_P_ROLL_RES]
+    r[C.C_P_AERO] = pout[OUT_P_AERO]
+    r[C.C_P_BRAKE] = pout[OUT_P_BRAKE]
+    r[C.C_P_ROLL_DAMPING] = pout[OUT_P_ROLL_DAMPING]
+    r[C.C_P_EM] = loop[L_P_EM]
+    r[C.C_P_TRANS] = loop[L_P_TRANS]
+    r[C.C_P_CONV] = loop[L_P_CONV]
+    r[C.C_P_BATT] = loop[L_P_BATT]
+    r[C.C_E_DRIVE] = state[S_E_DRIVE]
+    r[C.C_E_SLIP_X] = state[S_E_SLIP_X]
+    r[C.C_E_SLIP_Y] = state[S_E_SLIP_Y]
+    r[C.C_E_ROLL] = state[S_E_ROLL_RES]
+    r[C.C_E_AERO] = state[S_E_AERO]
+    r[C.C_E_BRAKE] = state[S_E_BRAKE]
+    r[C.C_E_ROLL_DAMPING] = state[S_E_ROLL_DAMPING]
+    r[C.C_E_EM] = loop[L_E_EM]
+    r[C.C_E_TRANS] = loop[L_E_TRANS]
+    r[C.C_E_CONV] = loop[L_E_CONV]
+    r[C.C_E_BATT] = loop[L_E_BATT]
+    r[C.C_E_BATT_OUT] = loop[L_E_BATT_OUT]
+    r[C.C_E_BATT_IN] = loop[L_E_BATT_IN]
+    e_pot = p.mass_kg * p.gravity_mps2 * state[S_Z]
+    r[C.C_E_POT] = e_pot
+    r[C.C_E_KIN] = mechanical_energy_njit(state, p) - e_pot
+    n = p.n_axles
+    for i in range(n):
+        b = C.N_GLOBAL + i * C.N_AXLE_COLS
+        r[b + C.A_TORQUE] = axle_state[i, X_TORQUE] if axle_state[i, X_MODE] == STATE_ON else 0.0
+        r[b + C.A_SPEED] = axle_motor_speed_radps(tables, i, axle_state[i, X_SPEED])
+        r[b + C.A_FORCE] = axle_state[i, X_FORCE]
+        r[b + C.A_FORCE_CMD] = axle_state[i, X_FORCE_CMD]
+        r[b + C.A_LOSS] = axle_state[i, X_LOSS]
+        r[b + C.A_ON] = 1.0 if ((tables.driven[i] == 1) & (axle_state[i, X_MODE] == STATE_ON)) else 0.0
+        r[b + C.A_OVERSPEED] = axle_state[i, X_OVERSPEED]
+        r[b + C.A_TRANS] = axle_state[i, X_TRANS]
+        r[b + C.A_BRAKE] = axle_state[i, X_BRAKE]
+        r[b + C.A_FZ] = axle_state[i, X_FZ]
+        r[b + C.A_FY] = axle_state[i, X_FY]
+        r[b + C.A_HLIM] = axle_state[i, X_HLIM]
+        r[b + C.A_E_LOSS] = axle_state[i, X_E_LOSS]
+    nw = p.n_wheels
+    for w in range(nw):
+        b = C.N_GLOBAL + n * C.N_AXLE_COLS + w * C.N_WHEEL_COLS
+        r[b + C.WC_FX] = pout[out_wheel(W_FX, w, nw)]
+        r[b + C.WC_FY] = pout[out_wheel(W_FY, w, nw)]
+        r[b + C.WC_FZ] = pout[out_wheel(W_FZ, w, nw)]
+        r[b + C.WC_KAPPA] = pout[out_wheel(W_KAPPA, w, nw)]
+        r[b + C.WC_ALPHA] = pout[out_wheel(W_ALPHA, w, nw)]
+        r[b + C.WC_OMEGA] = state[S_WHEEL0 + w]
+
+
+@njit(cache=True)
+def run_loop(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, inputs, pout, loop, axle_state, rec, t_chunk_end_s):
+    """Advance the closed loop until ``t_chunk_end_s`` or a stop condition.
+
+    Returns the stop code (``STOP_NONE`` when the chunk ended without a stop).
+    """
+    n = p.n_axles
+    dt = ctrl.dt_s
+    fz = np.zeros(n)
+    fy = np.zeros(n)
+    speeds = np.zeros(n)
+    every = ctrl.controller_every
+    while loop[L_TIME] < t_chunk_end_s - 0.5 * dt:
+        step = int(loop[L_STEP])
+        if step % every == 0:
+            _controller(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, pout, loop, axle_state, fz, fy, speeds)
+        # actuators and the powertrain's power flow at the current wheel speeds
+        p_em = 0.0
+        p_tr = 0.0
+        p_conv = 0.0
+        p_batt = 0.0
+        for i in range(n):
+            v_ax = _axle_speed(p, state, i)
+            axle_state[i, X_SPEED] = v_ax
+            mode = int(axle_state[i, X_MODE])
+            if mode == STATE_ON:
+                axle_state[i, X_TORQUE] = machine_torque_step(tables, i, axle_state[i, X_TORQUE], axle_state[i, X_TORQUE_CMD], dt)
+            else:
+                axle_state[i, X_TORQUE] = 0.0
+            axle_state[i, X_BRAKE] = brake_force_step(axle_state[i, X_BRAKE], axle_state[i, X_BRAKE_CMD], dt, ctrl.brake_time_constant_s[i])
+            # the e-axle's power flow: powertrain.axle_power_flow written out in place, because
+            # binding the DriveTables NamedTuple in a call costs ~0.25 us (reference counting of
+            # its ~30 arrays); tests/unit/sim check that both give the same numbers
+            force = 0.0
+            loss = 0.0
+            trans = 0.0
+            p_term = 0.0
+            pb = 0.0
+            if (tables.driven[i] == 1) & ((mode != STATE_DECLUTCHED) | (tables.clutch[i] == 0)):
+                w_m = v_ax * tables.gear_ratio[i] / tables.wheel_radius_m[i]
+                if mode == STATE_ON:
+                    torque = axle_state[i, X_TORQUE]
+                    loss = machine_loss_w(tables, i, w_m, torque)
+                else:
+                    drag = tables.machine_params[i, P_DRAG]
+                    torque = -drag if w_m > 0.0 else (drag if w_m < 0.0 else 0.0)
+                    loss = machine_loss_off_w(tables, i, w_m)
+                p_term = torque * w_m + loss
+                force = wheel_force_n(torque, v_ax, tables.gear_ratio[i], tables.wheel_radius_m[i], tables.efficiency[i])
+                trans = transmission_loss_w(force, v_ax, tables.efficiency[i])
+                pb = battery_power_w(p_term, tables.battery_efficiency_motoring, tables.battery_efficiency_generating)
+            if tables.driven[i] == 1:
+                axle_state[i, X_OVERSPEED] = 1.0 if axle_overspeed_flag(tables, i, axle_motor_speed_radps(tables, i, v_ax)) else 0.0
+            if not math.isfinite(loss):
+                # over max speed the machine has no torque capability and no defined loss
+                force, loss, trans, p_term, pb = 0.0, 0.0, 0.0, 0.0, 0.0
+            axle_state[i, X_FORCE] = force
+            axle_state[i, X_LOSS] = loss
+            axle_state[i, X_TRANS] = trans
+            axle_state[i, X_E_LOSS] += loss * dt
+            inputs[in_drive(i)] = force * p.rolling_radius_m[i]
+            inputs[in_brake(i, n)] = axle_state[i, X_BRAKE]
+            p_em += loss
+            p_tr += trans
+            p_conv += pb - p_term
+            p_batt += pb
+        loop[L_P_EM] = p_em
+        loop[L_P_TRANS] = p_tr
+        loop[L_P_CONV] = p_conv
+        loop[L_P_BATT] = p_batt
+        loop[L_E_EM] += p_em * dt
+        loop[L_E_TRANS] += p_tr * dt
+        loop[L_E_CONV] += p_conv * dt
+        loop[L_E_BATT] += p_batt * dt
+        soc, e_out, e_in = battery_step(loop[L_SOC], loop[L_E_BATT_OUT], loop[L_E_BATT_IN], p_batt, dt, tables.battery_capacity_j)
+        loop[L_SOC] = soc
+        loop[L_E_BATT_OUT] = e_out
+        loop[L_E_BATT_IN] = e_in
+        inputs[IN_STEER] = loop[L_DELTA]
+        inputs[IN_CURVATURE] = interp_uniform(0.0, route.ds_m, route.curvature_1pm, state[S_S])
+        inputs[IN_GRADE] = math.atan(interp_uniform(0.0, route.ds_m, route.grade, state[S_S]))
+        inputs[IN_MU] = ctrl.mu
+        plant_step(state, inputs, p, dt, pout)
+        _axle_loads(p, pout, axle_state)
+        loop[L_TIME] += dt
+        loop[L_STEP] = step + 1
+        # ---- stop conditions (study §3.3.6)
+        code = STOP_NONE
+        v = state[S_VX]
+        if not (math.isfinite(v) & math.isfinite(state[S_ROLL]) & math.isfinite(state[S_S])):
+            code = STOP_NUMERICAL
+        elif state[S_S] >= route.length_m:
+            code = STOP_DISTANCE
+        elif abs(state[S_ROLL]) > ctrl.rollover_angle_rad:
+            code = STOP_ROLLOVER
+        else:
+            if v > ctrl.stall_speed_mps:
+                loop[L_LAUNCHED] = 1.0
+            # a planned standstill is not a stall: count only while the plan wants motion
+            if (loop[L_LAUNCHED] > 0.0) & (v < ctrl.stall_speed_mps) & (loop[L_DWELLING] == 0.0) & (loop[L_VREF] > ctrl.stall_speed_mps):
+                loop[L_SLOW_TIME] += dt
+            else:
+                loop[L_SLOW_TIME] = 0.0
+            if loop[L_SLOW_TIME] >= ctrl.stall_time_s:
+                code = STOP_STALL
+            elif loop[L_TIME] >= ctrl.time_max_s:
+                code = STOP_TIME
+        # ---- recorder (time and distance triggers, and the last state)
+        row = int(loop[L_N_REC])
+        if (code != STOP_NONE) | (loop[L_TIME] >= loop[L_NEXT_REC_T] - 1e-9) | (state[S_S] >= loop[L_NEXT_REC_S]):
+            if row >= rec.shape[0]:
+                loop[L_STOP_CODE] = STOP_BUFFER
+                return STOP_BUFFER
+            _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state)
+            loop[L_N_REC] = row + 1
+            while loop[L_NEXT_REC_T] <= loop[L_TIME] + 1e-9:
+                loop[L_NEXT_REC_T] += ctrl.record_dt_s
+            while loop[L_NEXT_REC_S] <= state[S_S]:
+                loop[L_NEXT_REC_S] += ctrl.record_ds_m
+        if code != STOP_NONE:
+            loop[L_STOP_CODE] = code
+            return code
+    return STOP_NONE

@@ -1,0 +1,231 @@
+"""Public entry point: :func:`simulate` one vehicle on one route with one strategy."""
+
+from __future__ import annotations
+
+import math
+import platform
+import time
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..results import SimulationResult
+from ..road import Route, load_route
+from ..specs import DriverSpec, SimSpec, VehicleSpec, load_vehicle
+from ..specs.loader import apply_overrides, normalise_overrides, validation_to_input_error
+from ..vehicle.layout import S_VX, S_YAW_RATE
+from . import columns as C
+from .build import build_control_params, build_route_arrays
+from .kernel import (
+    AXLE_STATE_COLS,
+    L_DELTA,
+    L_N_REC,
+    L_NEXT_REC_S,
+    L_NEXT_REC_T,
+    L_SOC,
+    L_STOP_CODE,
+    LOOP_SIZE,
+    STOP_NONE,
+    X_FZ,
+    run_loop,
+)
+
+STOP_NAMES = {1: "distance", 2: "rollover", 3: "stall", 4: "time", 5: "numerical", 6: "buffer-full", 0: "interrupted"}
+CHUNK_S = 60.0  # simulated seconds per compiled call (progress and Ctrl-C in between)
+
+
+def _split_overrides(overrides: Mapping[str, Any]) -> tuple[dict, dict, dict]:
+    """Route ``sim.*`` and ``driver.*`` overrides to their specs; the rest is the vehicle's."""
+    veh, sim, drv = {}, {}, {}
+    for k, v in overrides.items():
+        if k.startswith("sim."):
+            sim[k[4:]] = v
+        elif k.startswith("driver."):
+            drv[k[7:]] = v
+        else:
+            veh[k] = v
+    return veh, sim, drv
+
+
+def _spec(model, data: dict, name: str):
+    from pydantic import ValidationError
+
+    try:
+        return model.model_validate(apply_overrides({}, data, model, name))
+    except ValidationError as exc:
+        raise validation_to_input_error(exc, model, "--set", None, prefix=name) from None
+
+
+def simulate(
+    vehicle: str | Path | VehicleSpec = "rigid-4x4",
+    route: str | Path | Route = "r1758",
+    strategy: str = "plm",
+    mu: float | None = None,
+    *,
+    overrides: Mapping[str, Any] | Iterable[str] | None = None,
+    sim: SimSpec | None = None,
+    driver: DriverSpec | None = None,
+    min_dwell_s: float = 0.0,
+    loss_margin_w: float = 0.0,
+    limiter_study_form: bool = False,
+    progress: Callable[[float, float], None] | None = None,
+    **kw_overrides: Any,
+) -> SimulationResult:
+    """Simulate one run of the closed loop (study Fig 3.6).
+
+    Parameters
+    ----------
+    vehicle, route
+        Preset names, file paths, or a ``VehicleSpec`` / ``Route``.
+    strategy
+        Registered allocation strategy (``efu``, ``plm``, ``ilplm``, ``ilplm-exact``, ...).
+    mu
+        Road friction [-] (default: ``SimSpec.mu``).
+    overrides
+        Dotted-path overrides: vehicle fields (``axles[1].gear_ratio``), ``sim.<field>`` and
+        ``driver.<field>``; keyword arguments are added (``mass_kg=20000``).
+    min_dwell_s, loss_margin_w
+        ``ilplm-exact`` hysteresis.
+    limiter_study_form
+        Use eq 3.1 as written (friction over all axles in traction).
+    progress
+        Called after every chunk with ``(distance_m, route_length_m)``.
+
+    Returns
+    -------
+    SimulationResult
+        Also when the run stops early (rollover, stall, ...): ``metadata['stop_reason']``.
+    """
+    from ..control.allocation import get_strategy
+    from ..control.allocation.build import ilplm_params
+    from ..control.allocation.problem import new_output, new_problem_arrays, new_state
+    from ..powertrain import build_drive_tables
+    from ..vehicle.params import build_plant_params
+    from ..vehicle.plant import initial_state
+
+    ov = normalise_overrides(overrides)
+    ov.update(kw_overrides)
+    ov_veh, ov_sim, ov_drv = _split_overrides(ov)
+    if mu is not None:
+        ov_sim["mu"] = mu
+    if isinstance(vehicle, VehicleSpec):
+        veh = load_vehicle_from_spec(vehicle, ov_veh)
+    else:
+        veh = load_vehicle(vehicle, ov_veh)
+    rte = route if isinstance(route, Route) else load_route(route)
+    base_sim = (sim or SimSpec()).model_dump()
+    base_sim.update(ov_sim)
+    simspec = _spec(SimSpec, base_sim, "sim")
+    base_drv = (driver or DriverSpec()).model_dump()
+    base_drv.update(ov_drv)
+    drvspec = _spec(DriverSpec, base_drv, "driver")
+    fn = get_strategy(strategy)
+
+    t_build = time.perf_counter()
+    p = build_plant_params(veh, simspec)
+    tables = build_drive_tables(veh)
+    rarr, t_plan = build_route_arrays(rte, drvspec)
+    time_max = min(simspec.time_max_s, 2.0 * t_plan + 300.0)
+    ctrl = build_control_params(veh, drvspec, simspec, time_max, limiter_study_form=limiter_study_form)
+    n = veh.n_axles
+    prob = new_problem_arrays(n)
+    aout = new_output(n)
+    sparams = ilplm_params(veh, min_dwell_s=min_dwell_s, loss_margin_w=loss_margin_w)
+    sstate = new_state()
+    state = initial_state(p, max(drvspec.launch_speed_mps, rte.start_speed_mps))
+    from ..vehicle.layout import input_size, output_size
+
+    inputs = np.zeros(input_size(n))
+    pout = np.zeros(output_size(n))
+    loop = np.zeros(LOOP_SIZE)
+    v0 = float(state[S_VX])
+    if v0 > 0.0:  # start in steady cornering on the route's initial curvature
+        k0 = float(rarr.curvature_1pm[0])
+        state[S_YAW_RATE] = v0 * k0
+        loop[L_DELTA] = (ctrl.wheelbase_m + ctrl.understeer_gradient * v0 * v0) * k0
+    loop[L_SOC] = veh.battery.soc_initial
+    loop[L_NEXT_REC_T] = 0.0
+    loop[L_NEXT_REC_S] = 0.0
+    axs = np.zeros((n, AXLE_STATE_COLS))
+    axs[:, X_FZ] = p.fz_static_n
+    rows = int(math.ceil(time_max * simspec.record_rate_hz + rte.length_m / simspec.record_every_m)) + 16
+    rec = np.zeros((rows, C.n_columns(n)))
+    build_s = time.perf_counter() - t_build
+
+    # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
+    t_c = time.perf_counter()
+    run_loop(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, 0.0)
+    compile_s = time.perf_counter() - t_c
+    t0 = time.perf_counter()
+    code = STOP_NONE
+    t_end = 0.0
+    error = ""
+    try:
+        while code == STOP_NONE:
+            t_end += CHUNK_S
+            code = run_loop(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end)
+            if progress is not None:
+                progress(float(state[0]), rte.length_m)
+    except KeyboardInterrupt:
+        error = "interrupted by the user"
+        code = 0
+    wall = time.perf_counter() - t0
+    n_rec = int(loop[L_N_REC])
+    table = pd.DataFrame(rec[:n_rec], columns=C.column_names(n))
+    sim_time = float(table["time_s"].iloc[-1]) if n_rec else 0.0
+    meta = {
+        "vehicle": veh.name,
+        "route": rte.name,
+        "strategy": strategy,
+        "mu": float(simspec.mu),
+        "mass_kg": float(veh.mass_kg),
+        "gravity_mps2": float(simspec.gravity_mps2),
+        "n_axles": n,
+        "route_length_m": float(rte.length_m),
+        "stop_reason": STOP_NAMES.get(int(loop[L_STOP_CODE]) if code else 0, "unknown"),
+        "error": error,
+        "overrides": {k: v for k, v in ov.items()},
+        "sim": simspec.model_dump(mode="json"),
+        "driver": drvspec.model_dump(mode="json"),
+        "vehicle_spec": veh.model_dump(mode="json"),
+        "min_dwell_s": min_dwell_s,
+        "loss_margin_w": loss_margin_w,
+        "limiter_study_form": limiter_study_form,
+        "wall_time_s": wall,
+        "build_time_s": build_s,
+        "compile_time_s": compile_s,
+        "simulated_time_s": sim_time,
+        "real_time_factor": sim_time / wall if wall > 0 else float("nan"),
+        "versions": _versions(),
+    }
+    return SimulationResult(table, meta)
+
+
+def load_vehicle_from_spec(spec: VehicleSpec, overrides: Mapping[str, Any]) -> VehicleSpec:
+    """Apply overrides to an in-memory spec (re-validated)."""
+    if not overrides:
+        return spec
+    from pydantic import ValidationError
+
+    data = apply_overrides(spec.model_dump(), dict(overrides), VehicleSpec, "vehicle")
+    try:
+        return VehicleSpec.model_validate(data)
+    except ValidationError as exc:
+        raise validation_to_input_error(exc, VehicleSpec, "--set", None) from None
+
+
+def _versions() -> dict[str, str]:
+    import numba
+    import pydantic
+
+    from .. import __version__
+
+    return {"axlewise": __version__, "python": platform.python_version(), "numpy": np.__version__, "numba": numba.__version__, "pydantic": pydantic.__version__, "pandas": pd.__version__}
+
+
+__all__ = ["STOP_NAMES", "simulate"]
+
+

@@ -1,0 +1,108 @@
+"""The closed loop end to end: every strategy on both study trucks, stop conditions,
+determinism, energy closure, partial results and bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import axlewise as aw
+from axlewise import metrics
+from axlewise.cli import main
+from axlewise.errors import InputError
+from axlewise.jobs import run_comparison
+
+STRATEGIES = ["efu", "plm", "ilplm", "ilplm-exact"]
+
+
+def _circle(tmp_path, radius=200.0, speed=14.14, length=300.0, slope=0.0, name="c"):
+    p = tmp_path / f"{name}.toml"
+    p.write_text(
+        f'name = "{name}"\nkind = "circle"\nlength_m = {length}\nradius_m = {radius}\n'
+        f"slope_rad = {slope}\nspeed_mps = {speed}\nmirror = false\n"
+    )
+    return p
+
+
+@pytest.mark.parametrize("vehicle", ["rigid-4x4", "rigid-6x4"])
+@pytest.mark.parametrize("strategy", STRATEGIES)
+def test_short_run_every_strategy_and_truck(tmp_path, vehicle, strategy):
+    r = aw.simulate(vehicle, _circle(tmp_path), strategy, mu=0.4)
+    assert r.stop_reason == "distance"
+    df = r.to_pandas()
+    assert df["distance_m"].iloc[-1] >= 300.0
+    assert np.isfinite(df.to_numpy()).all()
+    # the planned speed is held and the road followed
+    steady = df["distance_m"] > 100
+    assert np.abs(df.loc[steady, "speed_mps"] - 14.14).max() < 0.3
+    assert np.abs(df.loc[steady, "lateral_deviation_m"]).max() < 0.3
+    # energy bookkeeping closes: battery = mechanical change + every loss
+    assert abs(metrics.energy_balance(r)["closure_error"]) < 1e-3
+    # the allocation delivered what was asked
+    assert np.abs(df["allocation_unmet_n"]).max() < 1.0
+
+
+def test_deterministic(tmp_path):
+    a = aw.simulate("rigid-4x4", _circle(tmp_path), "ilplm", mu=0.5).to_pandas()
+    b = aw.simulate("rigid-4x4", _circle(tmp_path), "ilplm", mu=0.5).to_pandas()
+    np.testing.assert_array_equal(a.to_numpy(), b.to_numpy())
+
+
+def test_rollover_stop(tmp_path):
+    # 20 m/s on a 40 m radius asks 10 m/s^2, twice the rollover threshold (~5 m/s^2)
+    r = aw.simulate("rigid-4x4", _circle(tmp_path, radius=40.0, speed=20.0, length=400.0), "plm", mu=1.2)
+    assert r.stop_reason == "rollover"
+    assert np.abs(r.column("roll_rad")).max() > 1.0
+    assert r.column("distance_m")[-1] < 400.0
+
+
+def test_stall_stop(tmp_path):
+    # 40 % grade: more than the machines (and the friction at mu 0.8) can climb
+    p = tmp_path / "wall.csv"
+    p.write_text("s_m,curvature_1pm,grade,speed_limit_kmh\n" + "".join(f"{s},0,{0.0 if s < 30 else 0.4},30\n" for s in range(0, 301, 10)))
+    r = aw.simulate("rigid-4x4", p, "plm", mu=0.8)
+    assert r.stop_reason == "stall"
+    t = r.column("time_s")
+    v = r.column("speed_mps")
+    assert v[-1] < 0.8 and t[-1] > 4.0
+
+
+def test_time_stop(tmp_path):
+    r = aw.simulate("rigid-4x4", _circle(tmp_path), "efu", mu=0.4, overrides={"sim.time_max_s": 5.0})
+    assert r.stop_reason == "time"
+    assert r.column("time_s")[-1] == pytest.approx(5.0, abs=0.01)
+
+
+def test_early_stop_keeps_partial_result(tmp_path):
+    route = _circle(tmp_path, radius=40.0, speed=20.0, length=400.0, name="tight")
+    comp = run_comparison("rigid-4x4", str(route), ["plm"], 1.2, out_dir=tmp_path / "out", figures=False)
+    assert comp.summary["stop_reason"].tolist() == ["rollover"]
+    back = aw.SimulationResult.from_parquet(tmp_path / "out" / "plm.parquet")
+    assert back.stop_reason == "rollover" and len(back.table) > 10
+
+
+def test_unknown_strategy_lists_valid(tmp_path):
+    with pytest.raises(InputError, match="valid names: efu, plm, ilplm, ilplm-exact"):
+        aw.simulate("rigid-4x4", _circle(tmp_path), "max-grip")
+
+
+@pytest.mark.parametrize(
+    "argv, pattern",
+    [
+        (["run", "--strategy", "nope"], "valid names: efu, plm"),
+        (["run", "--vehicle", "rigid-5x4"], "unknown vehicle"),
+        (["run", "--route", "nowhere"], "unknown route 'nowhere'"),
+        (["run", "--mu", "2.5"], "mu"),
+    ],
+)
+def test_run_bad_input_exit_2(argv, pattern, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert pattern in err and "Traceback" not in err
+
+
+def test_run_bad_route_file(tmp_path, capsys):
+    p = tmp_path / "r.csv"
+    p.write_text("s_m,curvature_1pm,grade,speed_limit_kmh\n0,0,0,80\n5,0,0,80\n5,0,0,80\n")
+    assert main(["run", "--route", str(p)]) == 2
+    assert "s_m must increase strictly" in capsys.readouterr().err
