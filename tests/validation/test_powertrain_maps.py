@@ -3,7 +3,7 @@ import, cross-checks against the files' own columns, and the quality of the per-
 quadratic loss fit (study eq 4.5-4.6).
 
 R^2 >= 0.98 does not hold at every speed for these maps; the floors and shares asserted here
-are the measured ones (docs/model_powertrain.md explains why: ADVISOR's mirrored generating
+are the measured ones (docs/model.md §3 explains why: ADVISOR's mirrored generating
 quadrant makes each speed row an even function of torque, and at high and very low speeds
 its tabulated, nearly flat efficiencies give a loss close to |T| -- a V a parabola cannot
 follow).

@@ -11,7 +11,7 @@ from numba import njit
 from .envelope import first_order_step
 
 #: documented default pneumatic lag [s] (``BrakeSpec.time_constant_s``; EBS actuation
-#: 0.1-0.2 s to 90 % of the pressure step, see docs/model_powertrain.md)
+#: 0.1-0.2 s to 90 % of the pressure step, see docs/model.md §3)
 BRAKE_TIME_CONSTANT_S = 0.12
 
 

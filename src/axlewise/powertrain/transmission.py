@@ -8,7 +8,7 @@ on the transmitted power, so the mapping depends on the direction of power flow:
 
 The study's eq 3.3-3.4 / 4.15-4.16 write ``T = F r gr eta``; multiplying by the gear ratio is
 a dimensional slip (a reduction gear divides the wheel torque by ``gr``) and ``eta`` must
-divide when driving. See ``docs/model_powertrain.md``.
+divide when driving. See ``docs/model.md §3``.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Multi-axle yaw-roll truck plant with wheel spin, one fixed step in compiled code.
 
-Model (docs/model_vehicle.md has every equation with its source):
+Model (docs/model.md §4 has every equation with its source):
 
 * planar rigid body (vx, vy, yaw rate) in the non-rolling vehicle frame, Frenet position
   (s, e_y, e_psi) against the route's reference line;
