@@ -150,6 +150,7 @@ def run_cmd(
     set_: SetOption = None,
     out: Annotated[Path | None, typer.Option(help="output folder; default out/<vehicle>_<route>_mu<mu>")] = None,
     friction_circle_at: Annotated[float | None, typer.Option("--friction-circle-at", help="distance of the friction-circle figure [m]")] = None,
+    workers: Annotated[int | None, typer.Option(help="parallel processes (default: one per core, at most one per strategy)")] = None,
 ) -> None:
     """Simulate several strategies on one route and compare them (the study's evaluation)."""
     import time
@@ -170,7 +171,7 @@ def run_cmd(
         def progress(s: str, d: float, total: float) -> None:
             bar.update(tasks[s], completed=min(d / total, 1.0), km=d / 1e3)
 
-        comp = run_comparison(vehicle, route, strategies, mu, set_ or [], folder, friction_circle_at, progress)
+        comp = run_comparison(vehicle, route, strategies, mu, set_ or [], folder, friction_circle_at, progress, workers=workers)
     wall = time.perf_counter() - t0
     t = Table(title=f"{vehicle} on {route}, mu {mu:g} ({wall:.1f} s wall)", title_justify="left")
     heads = {"stop_reason": "stop reason", "energy_battery_kwh": "battery energy [kWh]", "energy_em_kwh": "machine losses [kWh]",

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import multiprocessing as mp
+import os
 import re
 import traceback
 from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,6 +20,24 @@ from .io import atomic_path
 from .results import SimulationResult
 
 DEFAULT_STRATEGIES = ("efu", "plm", "ilplm")
+
+_PROGRESS = None  # shared progress array of a worker process (share of the route done per run)
+
+
+def _init_worker(progress) -> None:
+    global _PROGRESS
+    _PROGRESS = progress
+
+
+def _run_one(k: int, vehicle, route, strategy: str, mu: float, overrides: list[str]) -> SimulationResult:
+    """One run in a worker process; reports its progress through the shared array."""
+    from .sim import simulate
+
+    def cb(d: float, total: float) -> None:
+        if _PROGRESS is not None:
+            _PROGRESS[k] = d / total
+
+    return simulate(vehicle, route, strategy, mu, overrides=overrides, progress=cb)
 
 
 @dataclass
@@ -43,12 +64,15 @@ def run_comparison(
     friction_circle_at_m: float | None = None,
     progress: Callable[[str, float, float], None] | None = None,
     figures: bool = True,
+    workers: int | None = 1,
 ) -> Comparison:
     """Simulate every strategy, summarise, and (with ``out_dir``) write results and a report.
 
     A run that stops early keeps its partial result and its stop reason; a run that raises is
     recorded in ``failures`` (and the summary) and does not stop the others. Bad inputs raise
-    :class:`InputError` before any run starts.
+    :class:`InputError` before any run starts. ``workers > 1`` (``None``: one per core, at
+    most one per strategy) runs the strategies in parallel processes; the results are the same
+    bit for bit (each run is deterministic and independent).
     """
     from . import metrics
     from .control.allocation import strategy_names
@@ -66,23 +90,49 @@ def run_comparison(
     rte = load_route(route)
     out = Path(out_dir) if out_dir is not None else None
     comp = Comparison()
+    n_workers = min(len(strategies), workers if workers is not None else (os.cpu_count() or 1))
+    outcome: dict[str, SimulationResult | str] = {}
+    ovr = list(overrides or [])
+    if n_workers <= 1:
+        for s in strategies:
+            def cb(d: float, total: float, _s: str = s) -> None:
+                if progress is not None:
+                    progress(_s, d, total)
+
+            try:
+                outcome[s] = simulate(vehicle, rte, s, mu, overrides=ovr, progress=cb)
+            except InputError:
+                raise
+            except Exception as exc:  # a failing run is recorded, the others go on
+                outcome[s] = f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=3)}"
+    else:
+        ctx = mp.get_context("spawn")  # clean workers: no inherited state, same as a cluster
+        shared = ctx.Array("d", len(strategies))
+        with ProcessPoolExecutor(n_workers, mp_context=ctx, initializer=_init_worker, initargs=(shared,)) as pool:
+            futs = {pool.submit(_run_one, k, vehicle, rte, s, mu, ovr): s for k, s in enumerate(strategies)}
+            pending = set(futs)
+            while pending:
+                done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+                for f in done:
+                    s = futs[f]
+                    try:
+                        outcome[s] = f.result()
+                    except InputError:
+                        raise
+                    except Exception as exc:
+                        outcome[s] = f"{type(exc).__name__}: {exc}"
+                if progress is not None:
+                    for k, s in enumerate(strategies):
+                        progress(s, shared[k] * rte.length_m, rte.length_m)
     rows = []
     for s in strategies:
-        def cb(d: float, total: float, _s: str = s) -> None:
-            if progress is not None:
-                progress(_s, d, total)
-
-        try:
-            r = simulate(vehicle, rte, s, mu, overrides=list(overrides or []), progress=cb)
-        except InputError:
-            raise
-        except Exception as exc:  # a failing run is recorded, the others go on
-            comp.failures[s] = f"{type(exc).__name__}: {exc}"
-            rows.append({"strategy": s, "stop_reason": "error", "error": comp.failures[s], "traceback": traceback.format_exc(limit=3)})
+        r = outcome[s]
+        if isinstance(r, str):
+            comp.failures[s] = r.splitlines()[0]
+            rows.append({"strategy": s, "stop_reason": "error", "error": r})
             continue
         comp.results[s] = r
-        row = {"strategy": s, **metrics.summary(r)}
-        rows.append(row)
+        rows.append({"strategy": s, **metrics.summary(r)})
         if out is not None:
             comp.files.append(r.to_parquet(out / f"{_slug(s)}.parquet"))
     comp.summary = pd.DataFrame(rows)
@@ -104,6 +154,8 @@ def write_figures(comp: Comparison, out: Path, friction_circle_at_m: float | Non
     from .report import write_report
 
     res = list(comp.results.values())
+    if not res:
+        return []
     first = res[0]
     which = "study"
     fig_dir = out / "figures"

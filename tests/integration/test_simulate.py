@@ -106,3 +106,11 @@ def test_run_bad_route_file(tmp_path, capsys):
     p.write_text("s_m,curvature_1pm,grade,speed_limit_kmh\n0,0,0,80\n5,0,0,80\n5,0,0,80\n")
     assert main(["run", "--route", str(p)]) == 2
     assert "s_m must increase strictly" in capsys.readouterr().err
+
+
+def test_parallel_workers_match_sequential_bit_for_bit():
+    seq = run_comparison("rigid-4x4", "circle-200m", ["efu", "ilplm"], 0.4, figures=False, workers=1)
+    par = run_comparison("rigid-4x4", "circle-200m", ["efu", "ilplm"], 0.4, figures=False, workers=2)
+    assert not seq.failures and not par.failures
+    for s in ("efu", "ilplm"):
+        np.testing.assert_array_equal(seq.results[s].table.to_numpy(), par.results[s].table.to_numpy())

@@ -164,7 +164,10 @@ def _axle_speed(p, state, i):
     return om * p.rolling_radius_m[i]
 
 
-@njit(cache=True)
+# _controller and run_loop take the strategy as a compiled-function argument: numba cannot cache
+# such functions (and trying can fail in fresh worker processes), so they are compiled once per
+# process and strategy; everything they call is cached.
+@njit
 def _controller(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, pout, loop, axle_state, fz, fy, speeds):
     """One controller update: driver, limiter, allocation, actuator commands."""
     n = p.n_axles
@@ -330,7 +333,7 @@ def _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state):
         r[b + C.WC_OMEGA] = state[S_WHEEL0 + w]
 
 
-@njit(cache=True)
+@njit
 def run_loop(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, inputs, pout, loop, axle_state, rec, t_chunk_end_s):
     """Advance the closed loop until ``t_chunk_end_s`` or a stop condition.
 

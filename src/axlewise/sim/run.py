@@ -155,9 +155,15 @@ def simulate(
     rec = np.zeros((rows, C.n_columns(n)))
     build_s = time.perf_counter() - t_build
 
+    # numba specialises the loop on the strategy function it receives; a loop that takes a
+    # function argument cannot be cached to disk, so each process compiles it once per
+    # strategy (compile_time_s in the metadata); later runs in the process reuse it
+    def advance(t_end_s: float) -> int:
+        return run_loop(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end_s)
+
     # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
     t_c = time.perf_counter()
-    run_loop(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, 0.0)
+    advance(0.0)
     compile_s = time.perf_counter() - t_c
     t0 = time.perf_counter()
     code = STOP_NONE
@@ -166,7 +172,7 @@ def simulate(
     try:
         while code == STOP_NONE:
             t_end += CHUNK_S
-            code = run_loop(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end)
+            code = advance(t_end)
             if progress is not None:
                 progress(float(state[0]), rte.length_m)
     except KeyboardInterrupt:
