@@ -36,6 +36,13 @@ def test_tyres_inside_their_friction_circles(runs, vehicle, strategy):
 def test_ilplm_switches_the_startability_machine_off(runs):
     r4 = _at(runs["rigid-4x4", "ilplm"])
     assert r4["axle1_em_on"] == 1 and r4["axle2_em_on"] == 0
+    # study Fig 5.9: the 4x4's rear wheels show a negative Fx under ILPLM. Here no brake acts
+    # (braking would only add loss) and the tyre force is ~0; the negative ground force is the
+    # rolling resistance of the free-rolling axle, C_rr Fz
+    assert r4["axle2_brake_force_n"] == 0.0
+    for side in "LR":
+        assert abs(r4[f"wheel2{side}_fx_n"]) < 50.0
+        assert r4[f"wheel2{side}_fx_ground_n"] == pytest.approx(-0.005 * r4[f"wheel2{side}_fz_n"], rel=0.02)
     r6 = _at(runs["rigid-6x4", "ilplm"])
     assert r6["axle2_em_on"] == 0 and r6["axle3_em_on"] == 1
     # 6x4: the undriven front axle only rolls (study Fig 5.10-5.12 show its Fx <= 0)

@@ -95,7 +95,9 @@ def yaw_rate_and_swa(results: Sequence) -> plt.Figure:
 def friction_circles(result, distance_m: float) -> plt.Figure:
     """Friction circle of every wheel at one distance (study Fig 5.7-5.12).
 
-    Circle radius mu Fz; the arrow is the tyre force (Fx, Fy) in the wheel frame.
+    Circle radius mu Fz; the arrow is the tyre force (Fx, Fy) in the wheel frame; the cross
+    adds the rolling resistance to Fx (the whole ground force: a free-rolling wheel sits
+    slightly below the Fy axis).
     """
     t = result.table
     i = int(np.argmin(np.abs(result.column("distance_m") - distance_m)))
@@ -118,6 +120,9 @@ def friction_circles(result, distance_m: float) -> plt.Figure:
             ax.plot(r * np.cos(th), r * np.sin(th), color="tab:red", lw=1, label="mu Fz")
             ax.annotate("", xy=(fy / 1e3, fx / 1e3), xytext=(0, 0), arrowprops={"arrowstyle": "->", "color": "k"})
             ax.plot([fy / 1e3], [fx / 1e3], "o", color="tab:blue", ms=4, label="(Fy, Fx)")
+            gcol = f"wheel{a}{side}_fx_ground_n"
+            if gcol in t.columns:
+                ax.plot([fy / 1e3], [float(t[gcol].iloc[i]) / 1e3], "x", color="tab:green", ms=6, label="Fx incl. rolling res.")
             ax.set_xlim(-lim, lim)
             ax.set_ylim(-lim, lim)
             ax.set_aspect("equal")

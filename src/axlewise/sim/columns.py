@@ -90,8 +90,10 @@ A_TORQUE, A_SPEED, A_FORCE, A_FORCE_CMD, A_LOSS, A_ON, A_OVERSPEED, A_TRANS, A_B
 )
 N_AXLE_COLS = len(AXLE_COLUMNS)
 
-WHEEL_COLUMNS = ("fx_n", "fy_n", "fz_n", "slip_ratio", "slip_angle_rad", "spin_speed_radps")
-WC_FX, WC_FY, WC_FZ, WC_KAPPA, WC_ALPHA, WC_OMEGA = range(len(WHEEL_COLUMNS))
+# fx_n is the tyre's (Magic Formula) force; fx_ground_n adds the rolling-resistance force, i.e.
+# the whole horizontal ground force on the wheel (a free-rolling wheel has fx_ground_n < 0)
+WHEEL_COLUMNS = ("fx_n", "fx_ground_n", "fy_n", "fz_n", "slip_ratio", "slip_angle_rad", "spin_speed_radps")
+WC_FX, WC_FXG, WC_FY, WC_FZ, WC_KAPPA, WC_ALPHA, WC_OMEGA = range(len(WHEEL_COLUMNS))
 N_WHEEL_COLS = len(WHEEL_COLUMNS)
 
 

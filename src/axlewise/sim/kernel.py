@@ -73,6 +73,8 @@ from ..vehicle.layout import (
     W_FY,
     W_FZ,
     W_KAPPA,
+    W_P_ROLL_RES,
+    W_VX,
     in_brake,
     in_drive,
     out_wheel,
@@ -326,6 +328,10 @@ def _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state):
     for w in range(nw):
         b = C.N_GLOBAL + n * C.N_AXLE_COLS + w * C.N_WHEEL_COLS
         r[b + C.WC_FX] = pout[out_wheel(W_FX, w, nw)]
+        vcx = pout[out_wheel(W_VX, w, nw)]
+        # the plant reports the rolling-resistance power P = -F_rr v (eq 2.2): recover F_rr
+        f_rr = -pout[out_wheel(W_P_ROLL_RES, w, nw)] / vcx if abs(vcx) > 1e-9 else 0.0
+        r[b + C.WC_FXG] = pout[out_wheel(W_FX, w, nw)] + f_rr
         r[b + C.WC_FY] = pout[out_wheel(W_FY, w, nw)]
         r[b + C.WC_FZ] = pout[out_wheel(W_FZ, w, nw)]
         r[b + C.WC_KAPPA] = pout[out_wheel(W_KAPPA, w, nw)]

@@ -30,6 +30,6 @@ def test_recorded_battery_power_matches_powertrain_power_flow():
             v = w * tables.wheel_radius_m[i] / tables.gear_ratio[i]
             mode = STATE_ON if row[f"axle{i + 1}_em_on"] > 0.5 else STATE_OFF
             f, loss, trans, p_term, pb = axle_power_flow(tables, i, v, row[f"axle{i + 1}_em_torque_nm"], mode)
-            assert loss == np.float64(row[f"axle{i + 1}_em_loss_w"]) or abs(loss - row[f"axle{i + 1}_em_loss_w"]) < 1e-6 * max(1.0, loss)
+            assert abs(loss - row[f"axle{i + 1}_em_loss_w"]) <= 1e-9 * max(1.0, loss)
             total += pb
         assert abs(total - row["power_battery_w"]) < 1e-6 * max(1.0, abs(total))
