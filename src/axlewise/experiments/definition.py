@@ -214,7 +214,8 @@ def _axes(table: Any, section: str, source: Path, lines: _Lines, scalar_ok: bool
         elif scalar_ok:
             values = [vals]
         else:
-            values = [vals]
+            raise InputError("a zip axis needs a list of values", source=source, location=f"{section}.{name}",
+                             line=line, value=vals)
         out.append(_Axis(name, values, section, line))
     return out
 
@@ -239,8 +240,6 @@ def _parse_block(d: dict, section: str, default_name: str, top_reps: int, top_se
     if "set" in d:
         sec = f"{section}.set" if section else "set"
         for ax in _axes(d["set"], sec, source, lines, scalar_ok=True):
-            if isinstance(d["set"].get(ax.name), list) and ax.name not in BUILTIN_AXES and False:
-                pass
             fixed[ax.name] = _Axis(ax.name, [_unwrap_fixed(d["set"], ax)], ax.section, ax.line)
     product = []
     if "axes" in d:
@@ -256,10 +255,6 @@ def _parse_block(d: dict, section: str, default_name: str, top_reps: int, top_se
     for j, z in enumerate(raw_zip):
         zsec = f"{zsec0}[{j}]"
         group = _axes(z, zsec, source, lines, scalar_ok=False)
-        for ax in group:
-            if not isinstance(_flatten(z)[ax.name], list):
-                raise InputError("a zip axis needs a list of values", source=source, location=f"{zsec}.{ax.name}",
-                                 line=ax.line, value=_flatten(z)[ax.name])
         n = {len(ax.values) for ax in group}
         if len(n) > 1:
             desc = ", ".join(f"{ax.name}: {len(ax.values)}" for ax in group)

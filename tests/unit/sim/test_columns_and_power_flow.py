@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 import axlewise as aw
 from axlewise.powertrain import build_drive_tables
 from axlewise.powertrain.tables import STATE_OFF, STATE_ON, axle_power_flow
