@@ -18,7 +18,6 @@ class BrakeSpec(Spec):
 
     force_max_n: float = Field(gt=0, le=5e5, description="max braking force of the axle at the ground [N]")
     time_constant_s: float = Field(default=0.12, ge=0, le=2.0, description="first-order lag [s]")
-    dead_time_s: float = Field(default=0.0, ge=0, le=1.0, description="pure delay [s] (not yet modelled if > 0)")
 
 
 class DriveUnitSpec(Spec):
