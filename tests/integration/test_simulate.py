@@ -114,3 +114,24 @@ def test_parallel_workers_match_sequential_bit_for_bit():
     assert not seq.failures and not par.failures
     for s in ("efu", "ilplm"):
         np.testing.assert_array_equal(seq.results[s].table.to_numpy(), par.results[s].table.to_numpy())
+
+
+def test_numba_disable_jit_runs_the_same_code(tmp_path):
+    """NUMBA_DISABLE_JIT=1 runs the whole loop as plain Python with the same numbers."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import json, axlewise as aw\n"
+        "r = aw.simulate('rigid-4x4', 'circle-200m', 'ilplm', mu=0.4, overrides={'sim.time_max_s': 2.0})\n"
+        "print(json.dumps([r.stop_reason, r.table['energy_battery_j'].tolist(), r.table['lateral_deviation_m'].tolist()]))\n"
+    )
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True, timeout=600)
+    reason, e_batt, ey = json.loads(out.stdout.strip().splitlines()[-1])
+    r = aw.simulate("rigid-4x4", "circle-200m", "ilplm", mu=0.4, overrides={"sim.time_max_s": 2.0})
+    assert reason == r.stop_reason == "time"
+    np.testing.assert_allclose(e_batt, r.table["energy_battery_j"], rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(ey, r.table["lateral_deviation_m"], rtol=1e-9, atol=1e-12)
