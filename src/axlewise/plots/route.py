@@ -41,6 +41,12 @@ def plot_route(route, planned: tuple[np.ndarray, np.ndarray], path: str | Path) 
     ax_k = ax_v.twinx()
     ax_k.plot(route.s_m / 1e3, route.curvature_1pm * 1e3, color="tab:green", lw=0.5, alpha=0.5)
     ax_k.set_ylabel("curvature [1/km]", color="tab:green")
+    if route.turnaround_m is not None:  # scale to the road, not to the tight U-turn
+        a, b = route.turnaround_m
+        road = (route.s_m <= a) | (route.s_m > b)
+        k = 1.1e3 * float(np.max(np.abs(route.curvature_1pm[road]))) or 1.0
+        ax_k.set_ylim(-k, k)
+        ax_v.axvspan(a / 1e3, b / 1e3, color="grey", alpha=0.2, lw=0)
     ax_v.set_xlabel("distance [km]")
     ax_v.set_ylabel("speed [km/h]")
     ax_v.set_ylim(bottom=0)

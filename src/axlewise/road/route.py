@@ -204,7 +204,10 @@ class Route:
             st = np.linspace(0.0, lt, n + 1)[1:-1]  # interior samples
             h = lt / n
             parts["s"].append(L + st)
-            parts["k"].append(np.full(st.size, 1.0 / turnaround_radius_m))
+            # curvature ramps to the turn's value over the first and last interval; this value
+            # makes the trapezoidal heading change exactly pi, so the return leg runs back
+            # parallel to the outbound one (1/R would leave it turned by ~h/R)
+            parts["k"].append(np.full(st.size, np.pi / (lt - h)))
             # grade g_end -> 0 over the first interval and 0 -> -g_end over the last: the
             # climb of the one cancels the other, so the return leg starts at z(L) exactly
             parts["z"].append(np.full(st.size, self.elevation_m[-1] + 0.5 * g_end * h))

@@ -48,6 +48,10 @@ def test_mirror_invariants(r, with_turn):
         # grade and elevation stay consistent through the U-turn (trapezoidal rule), so the
         # grade integrates to the net climb: zero
         assert float(np.trapezoid(m.grade, m.s_m)) == pytest.approx(0.0, abs=1e-9 * (1 + r.length_m))
+        # the U-turn turns the truck by exactly pi, so the return leg runs back along the
+        # outbound one, displaced by the turn's width (about its diameter)
+        assert m.heading_rad[-1] - m.heading_rad[0] == pytest.approx(np.pi, abs=1e-9)
+        assert np.hypot(m.x_m[-1] - m.x_m[0], m.y_m[-1] - m.y_m[0]) == pytest.approx(24.0, rel=0.1)
         # every curve is driven once each way: the return leg's curvature integral is the
         # outbound one with the sign reversed
         leg = m.s_m <= r.length_m
