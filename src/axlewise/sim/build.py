@@ -58,6 +58,11 @@ class ControlParams(NamedTuple):
     time_max_s: float
     record_dt_s: float
     record_ds_m: float
+    mass_kg: float
+    gravity_mps2: float
+    air_density_kgpm3: float
+    drag_area_m2: float
+    rolling_radius_m: np.ndarray
 
 
 #: the study's brake regulariser a_brk (§4.1.1: "on the order of 1e-5")
@@ -132,4 +137,9 @@ def build_control_params(vehicle: VehicleSpec, driver: DriverSpec, sim: SimSpec,
         time_max_s=float(time_max_s),
         record_dt_s=1.0 / float(sim.record_rate_hz),
         record_ds_m=float(sim.record_every_m),
+        mass_kg=float(vehicle.mass_kg),
+        gravity_mps2=float(sim.gravity_mps2),
+        air_density_kgpm3=float(sim.air_density_kgpm3),
+        drag_area_m2=float(vehicle.drag_coefficient * vehicle.frontal_area_m2),
+        rolling_radius_m=np.array([a.tyre.rolling_radius_m for a in vehicle.axles]),
     )

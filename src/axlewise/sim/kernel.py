@@ -147,32 +147,17 @@ STOP_NUMERICAL = 5
 STOP_BUFFER = 6
 
 
-@njit(cache=True)
-def _axle_loads(p, pout, axle_state):
-    """Axle vertical and lateral forces from the plant's last wheel outputs [N] (before the
-    first step they hold the static loads, set by the builder)."""
-    nw = p.n_wheels
-    for i in range(p.n_axles):
-        fz = pout[out_wheel(W_FZ, 2 * i, nw)] + pout[out_wheel(W_FZ, 2 * i + 1, nw)]
-        fy = pout[out_wheel(W_FY, 2 * i, nw)] + pout[out_wheel(W_FY, 2 * i + 1, nw)]
-        axle_state[i, X_FZ] = fz
-        axle_state[i, X_FY] = fy
-
-
-@njit(cache=True)
-def _axle_speed(p, state, i):
-    """Circumferential speed of an axle [m/s]: mean wheel spin x rolling radius."""
-    om = 0.5 * (state[S_WHEEL0 + 2 * i] + state[S_WHEEL0 + 2 * i + 1])
-    return om * p.rolling_radius_m[i]
-
-
 # _controller and run_loop take the strategy as a compiled-function argument: numba cannot cache
 # such functions (and trying can fail in fresh worker processes), so they are compiled once per
 # process and strategy; everything they call is cached.
 @njit
-def _controller(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, pout, loop, axle_state, fz, fy, speeds):
-    """One controller update: driver, limiter, allocation, actuator commands."""
-    n = p.n_axles
+def _controller(route, tables, ctrl, prob, aout, strategy, sparams, sstate, state, loop, axle_state, fz, fy, speeds):
+    """One controller update: driver, limiter, allocation, actuator commands.
+
+    Takes no PlantParams (the few plant numbers it needs are in ``ctrl``): every NamedTuple of
+    arrays passed to a compiled call costs reference counting per array.
+    """
+    n = axle_state.shape[0]
     t = loop[L_TIME]
     s = state[S_S]
     v = state[S_VX]
@@ -200,14 +185,14 @@ def _controller(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, s
     loop[L_VLIM] = interp_uniform(0.0, route.ds_m, route.speed_limit_mps, s)
     loop[L_KAPPA] = kappa
     loop[L_GRADE] = grade
-    f_res = resistance_force_n(v, grade, p.mass_kg, p.gravity_mps2, p.air_density_kgpm3, p.drag_area_m2, ctrl.rolling_resistance_coefficient)
-    f_req, err = longitudinal_request_n(v, v_ref, v_ahead, d_prev, f_res, p.mass_kg, ctrl.kp, ctrl.ki, loop[L_INTEGRAL])
+    f_res = resistance_force_n(v, grade, ctrl.mass_kg, ctrl.gravity_mps2, ctrl.air_density_kgpm3, ctrl.drag_area_m2, ctrl.rolling_resistance_coefficient)
+    f_req, err = longitudinal_request_n(v, v_ref, v_ahead, d_prev, f_res, ctrl.mass_kg, ctrl.kp, ctrl.ki, loop[L_INTEGRAL])
     if dwelling:
         f_req = -ctrl.hold_force_n
     for i in range(n):
         fz[i] = axle_state[i, X_FZ]
         fy[i] = axle_state[i, X_FY]
-        speeds[i] = _axle_speed(p, state, i)
+        speeds[i] = 0.5 * (state[S_WHEEL0 + 2 * i] + state[S_WHEEL0 + 2 * i + 1]) * ctrl.rolling_radius_m[i]
     fill_problem(prob, tables, tables.driven, ctrl.brake_force_max_n, ctrl.brake_loss_a_w_per_n2, speeds, fz, fy, ctrl.mu)
     f_sat = limit_force_request(f_req, prob.em_force_min_n, prob.em_force_max_n, prob.brake_force_min_n, fz, ctrl.driven_f, ctrl.mu, ctrl.limiter_study_form)
     # conditional integration: the integrator only runs while the request is deliverable
@@ -354,14 +339,15 @@ def run_loop(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, stat
     while loop[L_TIME] < t_chunk_end_s - 0.5 * dt:
         step = int(loop[L_STEP])
         if step % every == 0:
-            _controller(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, pout, loop, axle_state, fz, fy, speeds)
+            _controller(route, tables, ctrl, prob, aout, strategy, sparams, sstate, state, loop, axle_state, fz, fy, speeds)
         # actuators and the powertrain's power flow at the current wheel speeds
         p_em = 0.0
         p_tr = 0.0
         p_conv = 0.0
         p_batt = 0.0
         for i in range(n):
-            v_ax = _axle_speed(p, state, i)
+            # written out, not a call: a call taking the PlantParams tuple costs its refcounts
+            v_ax = 0.5 * (state[S_WHEEL0 + 2 * i] + state[S_WHEEL0 + 2 * i + 1]) * ctrl.rolling_radius_m[i]
             axle_state[i, X_SPEED] = v_ax
             mode = int(axle_state[i, X_MODE])
             if mode == STATE_ON:
@@ -422,7 +408,10 @@ def run_loop(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, stat
         inputs[IN_GRADE] = math.atan(interp_uniform(0.0, route.ds_m, route.grade, state[S_S]))
         inputs[IN_MU] = ctrl.mu
         plant_step(state, inputs, p, dt, pout)
-        _axle_loads(p, pout, axle_state)
+        nw = 2 * n
+        for i in range(n):
+            axle_state[i, X_FZ] = pout[out_wheel(W_FZ, 2 * i, nw)] + pout[out_wheel(W_FZ, 2 * i + 1, nw)]
+            axle_state[i, X_FY] = pout[out_wheel(W_FY, 2 * i, nw)] + pout[out_wheel(W_FY, 2 * i + 1, nw)]
         loop[L_TIME] += dt
         loop[L_STEP] = step + 1
         # ---- stop conditions (study §3.3.6)
