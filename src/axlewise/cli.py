@@ -213,6 +213,73 @@ def run_cmd(
 # --- commands contributed by other packages are registered below this line ---
 
 
+@app.command("matrix")
+def matrix_cmd(
+    experiment: Annotated[str, typer.Argument(help="built-in experiment (study) or an experiment TOML")] = "study",
+    workers: Annotated[int | None, typer.Option(help="local worker processes (default: one per core)")] = None,
+    scheduler: Annotated[str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786 (needs the dask extra)")] = None,
+    out: Annotated[Path | None, typer.Option(help="output folder; default out/<experiment name>")] = None,
+) -> None:
+    """Run an experiment matrix (resumable: finished runs are skipped) and write its report."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from .experiments import load_experiment, run_experiment
+
+    exp = load_experiment(experiment)  # every input checked before anything runs
+    folder = out or Path("out") / exp.name
+    with Progress(
+        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+        TextColumn("done {task.fields[done]}, failed {task.fields[failed]}, remaining {task.fields[remaining]}"),
+        TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+        console=err_console, transient=False,
+    ) as bar:
+        task = bar.add_task(exp.name, total=len(exp), done=0, failed=0, remaining=len(exp))
+
+        def progress(p) -> None:
+            bar.update(task, total=p.total, completed=min(p.done + p.running_fraction, p.total), done=p.done,
+                       failed=p.failed, remaining=p.remaining)
+            if p.last is not None and p.last.get("stop_reason") not in ("distance",):
+                why = str(p.last.get("error") or "").splitlines()[:1]
+                bar.console.print(f"[yellow]{escape(p.last['vehicle'])} / {escape(p.last['route'])} / {escape(p.last['strategy'])}"
+                                  f" / mu {p.last['mu']:g}: {escape(str(p.last.get('stop_reason')))}[/] {escape(' '.join(why))}")
+
+        res = run_experiment(exp, folder, workers=workers, scheduler=scheduler, progress=progress)
+    t = Table(title=f"{exp.name}: {len(res.executed)} run, {len(res.skipped)} already done ({res.wall_time_s:.1f} s wall)",
+              title_justify="left")
+    for c in ("stop reason", "runs"):
+        t.add_column(c, justify="right" if c == "runs" else "left")
+    from .experiments import collect_summary
+
+    df, missing = collect_summary(folder)
+    for reason, n in df["stop_reason"].value_counts().items():
+        t.add_row(escape(str(reason)), str(n))
+    if missing:
+        t.add_row("not run", str(missing))
+    console.print(t)
+    console.print(f"summary, figures and report: {escape(str(folder))}/report.html")
+    if res.failed:
+        raise typer.Exit(1)
+
+
+@app.command("report")
+def report_cmd(
+    folder: Annotated[Path, typer.Argument(help="output folder of 'axlewise matrix' (finished or partial)")],
+) -> None:
+    """Rebuild the summary tables, figures and report.html of an experiment folder."""
+    from .experiments import collect_summary, write_outputs
+
+    write_outputs(folder)
+    df, missing = collect_summary(folder)
+    console.print(f"{len(df)} runs recorded, {missing} not run yet; report: {escape(str(folder))}/report.html")
+
+
 @show_app.command("machine")
 def show_machine(
     name: Annotated[str, typer.Argument(help="machine preset (pmsm-300kw, im-300kw) or a machine TOML")],
@@ -334,7 +401,8 @@ def allocate_cmd(
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``axlewise`` console script."""
     try:
-        app(args=argv, standalone_mode=False)
+        # without standalone mode typer returns the code of a typer.Exit (Ctrl-C becomes 130)
+        rc = app(args=argv, standalone_mode=False)
     except InputError as exc:
         err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
         return 2
@@ -352,7 +420,7 @@ def main(argv: list[str] | None = None) -> int:
             exc.show()
             return int(exc.exit_code) if exc.exit_code else 2
         raise
-    return 0
+    return int(rc or 0)
 
 
 if __name__ == "__main__":

@@ -34,3 +34,19 @@ def test_show_route_with_plot(tmp_path, capsys):
     data = out_png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
     assert not list(out_png.parent.glob(".*.tmp"))  # written atomically, no leftovers
+
+
+def test_exit_code_of_a_typer_exit_is_returned(monkeypatch, capsys):
+    """A command that exits non-zero (e.g. a failed run) reaches the shell as that code."""
+    import typer
+
+    from axlewise import cli
+
+    def boom() -> None:
+        raise typer.Exit(3)
+
+    sub = typer.Typer()
+    sub.command("x")(boom)
+    sub.command("y")(boom)  # two commands, so "x" is a subcommand name
+    monkeypatch.setattr(cli, "app", sub)
+    assert cli.main(["x"]) == 3

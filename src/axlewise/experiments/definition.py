@@ -268,7 +268,8 @@ def _parse_block(d: dict, section: str, default_name: str, top_reps: int, top_se
             raise InputError(f"axis '{ax.name}' is given twice in this block (also at line {seen[ax.name].line})",
                              source=source, location=f"{ax.section}.{ax.name}", line=ax.line)
         seen[ax.name] = ax
-    return _Block(name, section, lines.section(section) if section else None, reps, fixed, product, zips)
+    line = lines.section(section) if section else (lines.section("axes") or lines.section("zip[0]"))
+    return _Block(name, section, line, reps, fixed, product, zips)
 
 
 def _unwrap_fixed(table: dict, ax: _Axis) -> Any:
@@ -421,7 +422,7 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
             try:
                 resolved = resolved_inputs(vehicle, route, s_val, mu, overrides, vehicle_cache, route_cache)
             except InputError as exc:
-                raise _locate(exc, axes_of, full, source) from None
+                raise _locate(exc, axes_of, full, source, vehicle) from None
             mu_res = float(resolved["sim"]["mu"])
             swept = {k: v for k, (v, a) in full.items() if a.section and not a.section.endswith("set")}
             for rep in range(block.repetitions):
@@ -437,34 +438,49 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     return Experiment(name=name, description=description, source=str(source), runs=runs)
 
 
-def _locate(exc: InputError, axes_of: dict[str, _Axis], full: dict[str, tuple[Any, _Axis]], source: Path) -> InputError:
+def _culprit(vehicle: str, overrides: dict[str, Any]) -> str | None:
+    """The first vehicle override that fails on its own (for errors without a field)."""
+    from ..specs.loader import load_vehicle
+
+    for name, value in overrides.items():
+        try:
+            load_vehicle(vehicle, {name: value})
+        except InputError:
+            return name
+    return None
+
+
+def _locate(exc: InputError, axes_of: dict[str, _Axis], full: dict[str, tuple[Any, _Axis]], source: Path,
+            vehicle: str) -> InputError:
     """Re-point an error from resolving one run at the experiment file and the axis's line."""
-    loc = exc.location or ""
+    kind = getattr(exc, "axis", "vehicle")
+    loc = (exc.location or "").removeprefix("vehicle.")
+    overrides = [n for n in axes_of if n not in BUILTIN_AXES]
     target: _Axis | None = None
-    if loc:
-        norm = loc.removeprefix("vehicle.")
-        for name, ax in axes_of.items():
-            if name in (loc, norm) or name.removeprefix("vehicle.") == norm:
-                target = ax
-                break
-        if target is None:  # the alias form (axles[1].gear_ratio for axles[1].drive.gear_ratio)
-            tail = norm.split(".")[-1]
-            for name, ax in axes_of.items():
-                if name not in BUILTIN_AXES and name.split(".")[-1] == tail and name.split(".")[0] == norm.split(".")[0]:
-                    target = ax
-                    break
-    if target is None:
-        for name in ("route", "vehicle"):
-            if exc.source and name in axes_of and str(full[name][0]) in exc.source:
-                target = axes_of[name]
-                break
-    if target is None and "sim." not in loc and "driver." not in loc and "vehicle" in axes_of:
-        target = axes_of["vehicle"]
-    where = f"{target.section}.{target.name}" if target is not None else loc or None
-    inner = f" [{exc.source}{':' + str(exc.line) if exc.line else ''}]" if exc.source and exc.source not in ("--set",) \
-        and not exc.source.endswith("with overrides") else ""
+    if kind == "route":
+        target = axes_of.get("route")
+    elif kind in ("sim", "driver"):
+        want = loc if loc.startswith(kind + ".") else f"{kind}.{loc}"
+        if kind == "sim" and want == "sim.mu" and "mu" in axes_of:
+            target = axes_of["mu"]
+        target = target or axes_of.get(want)
+        target = target or next((axes_of[n] for n in overrides if n.startswith(kind + ".")), None)
+    else:
+        vehicle_ov = [n for n in overrides if not n.startswith(("sim.", "driver."))]
+        target = axes_of.get(loc) or next((axes_of[n] for n in vehicle_ov if n.removeprefix("vehicle.") == loc), None)
+        if target is None and loc:  # the shorthand axles[1].gear_ratio for axles[1].drive.gear_ratio
+            head, tail = loc.split(".")[0], loc.split(".")[-1]
+            target = next((axes_of[n] for n in vehicle_ov if n.split(".")[0] == head and n.split(".")[-1] == tail), None)
+        if target is None and vehicle_ov:  # a whole-spec check failed: find the override that breaks it
+            name = _culprit(vehicle, {n: full[n][0] for n in vehicle_ov})
+            target = axes_of.get(name) if name else None
+        target = target or axes_of.get("vehicle")
+    where = f"{target.section}.{target.name}".lstrip(".") if target is not None else loc or None
+    inner = ""
+    if exc.source and exc.source != "--set" and not exc.source.endswith("with overrides"):
+        inner = f" [{exc.source}{':' + str(exc.line) if exc.line else ''}]"
     combo = ", ".join(f"{k}={v!r}" for k, (v, _) in full.items())
-    field_note = f"'{loc}': " if loc and target is not None and loc != target.name else ""
+    field_note = f"'{exc.location}': " if exc.location and target is not None and exc.location != target.name else ""
     return InputError(f"{field_note}{exc.message}{inner} (in the run {combo})", source=source, location=where,
                       line=target.line if target is not None else None, value=exc.value)
 

@@ -1,0 +1,191 @@
+"""Summary tables, figures and the HTML report of an experiment's output folder.
+
+Everything here reads the folder only (``experiment.json`` and ``runs/``), so it works on a
+finished or a partial sweep, and ``axlewise report DIR`` can rebuild it at any time.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from ..errors import InputError
+from ..io import atomic_path
+from .execute import read_row, run_paths
+
+INPUT_COLUMNS = ("key", "index", "block", "repetition", "vehicle", "route", "strategy", "mu")
+TIMING_COLUMNS = ("wall_time_s", "real_time_factor", "compile_time_s", "run_time_s")
+
+
+def read_experiment(out_dir: str | Path) -> dict[str, Any]:
+    """The ``experiment.json`` of an output folder."""
+    p = Path(out_dir) / "experiment.json"
+    try:
+        return json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("not an experiment output folder (no experiment.json); run 'axlewise matrix' first",
+                         source=str(out_dir)) from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"cannot read experiment.json: {exc}", source=str(p)) from None
+
+
+def collect_summary(out_dir: str | Path) -> tuple[pd.DataFrame, int]:
+    """One row per recorded run in the experiment's order, and the number of runs not recorded.
+
+    Columns: the inputs (``key``, ``index``, ``block``, ``repetition``, ``vehicle``, ``route``,
+    ``strategy``, ``mu``, one column per override axis), ``stop_reason``, ``time_s``,
+    ``distance_m``, ``energy_<category>_kwh``, ``normalised_energy``, the indices' TWA and
+    P5/P20/P50, ``lateral_deviation_max_m``, ``switch_count``, ``closure_error``, the timings
+    [s] and ``error``.
+    """
+    exp = read_experiment(out_dir)
+    rows, missing = [], 0
+    for r in exp["runs"]:
+        row = read_row(out_dir, r["key"])
+        if row is None:
+            missing += 1
+            continue
+        rows.append(row)
+    cols: list[str] = []
+    for row in rows:
+        for c in row:
+            if c not in cols:
+                cols.append(c)
+    tail = [c for c in (*TIMING_COLUMNS, "error") if c in cols]
+    cols = [c for c in cols if c not in tail] + tail
+    df = pd.DataFrame(rows, columns=cols)
+    if "error" in df.columns:
+        df["error"] = df["error"].fillna("").astype(str)
+    return df, missing
+
+
+def _arrow_safe(df: pd.DataFrame) -> pd.DataFrame:
+    out = df.copy()
+    for c in out.columns:
+        if out[c].dtype == object:
+            kinds = {type(v) for v in out[c] if not (isinstance(v, float) and math.isnan(v))}
+            if len(kinds) > 1 or any(k in (list, dict) for k in kinds):
+                out[c] = out[c].map(lambda v: v if isinstance(v, str) else json.dumps(v))
+    return out
+
+
+def write_summary(out_dir: str | Path, df: pd.DataFrame) -> list[Path]:
+    """``summary.parquet`` and ``summary.csv``, atomically."""
+    out = Path(out_dir)
+    pq, csv = out / "summary.parquet", out / "summary.csv"
+    with atomic_path(pq) as tmp:
+        _arrow_safe(df).to_parquet(tmp, index=False)
+    with atomic_path(csv) as tmp:
+        df.to_csv(tmp, index=False)
+    return [pq, csv]
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", str(text)).strip("_")
+
+
+def _cases(df: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """Split by block and by the values of the override axes (figures compare within a case)."""
+    extra = [c for c in df.columns if c not in INPUT_COLUMNS and ("." in c or "[" in c)]
+    extra = [c for c in extra if c in df.columns]
+    keys = ["block", *extra]
+    out = []
+    for vals, sub in df.groupby(keys, sort=False, dropna=False):
+        vals = vals if isinstance(vals, tuple) else (vals,)
+        label = ", ".join([str(vals[0])] + [f"{k}={v}" for k, v in zip(extra, vals[1:], strict=True)])
+        out.append((label, sub))
+    return out
+
+
+def write_figures(out_dir: str | Path, df: pd.DataFrame, which: str = "study", focus_mu: float | None = None) -> list[tuple[str, Path]]:
+    """The matrix figures of a summary; returns ``(caption, png)`` pairs.
+
+    Per case (block and override values): the trade-off per truck (a panel per mu), the mu
+    sweep per truck (when several mu), and per road the percentile curves (from the run
+    tables) and the energy bars at ``focus_mu`` (default: the case's lowest mu, as the study
+    presents mu = 0.4).
+    """
+    from ..plots import matrix as mp
+    from ..plots.results import save
+    from ..results import SimulationResult
+
+    out = Path(out_dir)
+    fig_dir = out / "figures"
+    figs: list[tuple[str, Path]] = []
+    ok = mp.usable(df)
+    if "repetition" in ok.columns:
+        ok = ok[ok["repetition"] == 0]
+    for label, case in _cases(ok):
+        tag = _slug(label)
+        for v in dict.fromkeys(case["vehicle"]):
+            sub = case[case["vehicle"] == v]
+            cap = f"Energy vs safety trade-off, {v} ({label}): P20 of the lateral index vs normalised energy (study Fig 6.1/6.2)"
+            figs.append((cap, save(mp.tradeoff_panels(sub, v, which, title=f"trade-off, {v} ({label})"),
+                                   fig_dir / f"tradeoff_{tag}_{_slug(v)}.png")))
+            if sub["mu"].nunique() > 1:
+                cap = f"Normalised energy and P20 lateral index vs mu per strategy, {v} ({label}) (not in the study)"
+                figs.append((cap, save(mp.mu_sweep(sub, v, which, title=f"mu sweep, {v} ({label})"),
+                                       fig_dir / f"mu_sweep_{tag}_{_slug(v)}.png")))
+        mu = focus_mu if focus_mu is not None and (case["mu"] == focus_mu).any() else float(case["mu"].min())
+        at = case[case["mu"] == mu]
+        for rte in dict.fromkeys(at["route"]):
+            sub = at[at["route"] == rte]
+            results = {}
+            for _, row in sub.iterrows():
+                p = run_paths(out, row["key"])[0]
+                if p.is_file():
+                    results[(row["vehicle"], row["strategy"])] = SimulationResult.from_parquet(p)
+            if results:
+                cap = f"Percent of samples vs lateral index, {rte}, mu = {mu:g} ({label}) (study Fig 5.18/5.21, A.1-A.6)"
+                figs.append((cap, save(mp.percentile_panels(results, which, title=f"percent of samples vs index, {rte}, mu = {mu:g}"),
+                                       fig_dir / f"percentile_{tag}_{_slug(rte)}.png")))
+                del results
+            cap = f"Energy per loss category, {rte}, mu = {mu:g} ({label}) (study Fig 5.22/5.23, A.7-A.10)"
+            figs.append((cap, save(mp.energy_panels(sub, title=f"energy per loss category, {rte}, mu = {mu:g}"),
+                                   fig_dir / f"energy_{tag}_{_slug(rte)}.png")))
+    return figs
+
+
+REPORT_COLUMNS = ("block", "vehicle", "route", "strategy", "mu", "stop_reason", "time_s", "distance_m", "normalised_energy",
+                  "index_study_twa", "index_study_p5", "index_study_p20", "index_study_p50", "index_min_axle_p20",
+                  "energy_battery_kwh", "energy_em_kwh", "energy_transmission_kwh", "energy_slip_long_kwh", "energy_brake_kwh",
+                  "lateral_deviation_max_m", "switch_count", "closure_error", "wall_time_s")
+
+
+def write_outputs(out_dir: str | Path, figures: bool = True) -> list[Path]:
+    """Summary tables, figures and ``report.html`` of an output folder (finished or partial)."""
+    from ..report import write_report
+
+    out = Path(out_dir)
+    exp = read_experiment(out)
+    df, missing = collect_summary(out)
+    files = write_summary(out, df)
+    figs = write_figures(out, df) if figures and not df.empty else []
+    files += [p for _, p in figs]
+    extra = [c for c in df.columns if c not in INPUT_COLUMNS and ("." in c or "[" in c)]
+    cols = [c for c in REPORT_COLUMNS[:5] if c in df.columns] + extra + [c for c in REPORT_COLUMNS[5:] if c in df.columns]
+    n_err = int((df["stop_reason"] == "error").sum()) if "stop_reason" in df else 0
+    stops = df["stop_reason"].value_counts().to_dict() if "stop_reason" in df else {}
+    notes = [
+        exp.get("description") or exp["name"],
+        f"{len(df)} of {len(exp['runs'])} runs recorded ({missing} not run yet); stop reasons: "
+        + ", ".join(f"{k}: {v}" for k, v in stops.items()) + (f"; {n_err} failed" if n_err else ""),
+        "Index (study): min(Index 1, Index 2) for two axles (eq 5.13), min(Index 1, Index 2 + Index 3) for three (eq 5.26). "
+        "P20: the value the time-weighted index stays below 20 % of the time. Normalised energy: eq 6.1.",
+        "Percentile curves and energy bars are shown at the lowest mu of each block (the study presents mu = 0.4); "
+        "the mu-sweep figure shows all mu. Full table: summary.csv / summary.parquet.",
+    ]
+    if n_err:
+        for _, r in df[df["stop_reason"] == "error"].head(10).iterrows():
+            notes.append(f"failed: {r['vehicle']} / {r['route']} / {r['strategy']} / mu {r['mu']}: {str(r['error']).splitlines()[0]}")
+    table = df[cols] if cols else df
+    files.append(write_report(out / "report.html", f"axlewise experiment: {exp['name']}", table, figs, notes))
+    return files
+
+
+__all__ = ["collect_summary", "read_experiment", "write_figures", "write_outputs", "write_summary"]

@@ -1,0 +1,170 @@
+"""Figures across an experiment matrix (study chapter 6 and the per-road figures of chapter 5).
+
+- :func:`tradeoff_panels`: P20 lateral index vs normalised energy per truck, a panel per mu
+  (study Fig 6.1/6.2), points coloured by strategy, marked by road;
+- :func:`percentile_panels`: time-weighted percent of samples vs index per road, a panel per
+  truck (Fig 5.18/5.21, A.1-A.6); needs the runs' time series;
+- :func:`energy_panels`: energy per loss category per road, a panel per truck
+  (Fig 5.22/5.23, A.7-A.10), from the summary rows;
+- :func:`mu_sweep`: normalised energy and P20 index vs mu per strategy, a column per road
+  (not in the study).
+
+Rows are summary rows (dicts or a DataFrame) with ``vehicle``, ``route``, ``strategy``, ``mu``
+and the columns of :func:`axlewise.metrics.summary`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .. import metrics
+from .results import COLOURS, ENERGY_BARS, plt
+
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+
+
+def _colour(strategy: str, k: int) -> str:
+    return COLOURS.get(strategy, f"C{k}")
+
+
+def _ordered(values) -> list:
+    out: list = []
+    for v in values:
+        if v not in out:
+            out.append(v)
+    return out
+
+
+def tradeoff_panels(rows: pd.DataFrame, vehicle: str, which: str = "study", percentile: int = 20,
+                    title: str = "") -> plt.Figure:
+    """Energy-vs-safety trade-off of one truck, one panel per mu (study Fig 6.1/6.2).
+
+    Parameters
+    ----------
+    rows : summary rows of the truck's runs
+    vehicle : shown in the title
+    which : index variant, ``study`` (eq 5.13/5.26) or ``min_axle``
+    percentile : the index percentile on the y axis [%]
+    """
+    mus = sorted(rows["mu"].unique(), reverse=True)
+    routes = _ordered(rows["route"])
+    strategies = _ordered(rows["strategy"])
+    n = len(mus)
+    ncol = min(n, 3)
+    nrow = int(np.ceil(n / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 4.0 * nrow), squeeze=False, constrained_layout=True)
+    col = f"index_{which}_p{percentile}"
+    for j, mu in enumerate(mus):
+        ax = axes[j // ncol, j % ncol]
+        sub = rows[rows["mu"] == mu]
+        for k, s in enumerate(strategies):
+            for m, r in enumerate(routes):
+                pt = sub[(sub["strategy"] == s) & (sub["route"] == r)]
+                if pt.empty:
+                    continue
+                ax.scatter(pt["normalised_energy"], pt[col], s=55, color=_colour(s, k), marker=MARKERS[m % len(MARKERS)],
+                           edgecolor="k", linewidth=0.4, zorder=3)
+        ax.set_title(f"mu = {mu:g}", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("normalised total energy [-] (eq 6.1)", fontsize=8)
+        ax.set_ylabel(f"P{percentile} of lateral index ({which}) [-]", fontsize=8)
+    for j in range(n, nrow * ncol):
+        axes[j // ncol, j % ncol].set_visible(False)
+    handles = [plt.Line2D([], [], ls="", marker="o", color=_colour(s, k), label=s) for k, s in enumerate(strategies)]
+    handles += [plt.Line2D([], [], ls="", marker=MARKERS[m % len(MARKERS)], color="grey", label=r) for m, r in enumerate(routes)]
+    fig.legend(handles=handles, loc="outside right upper", fontsize=8)
+    fig.suptitle(title or f"energy vs safety trade-off ({vehicle})")
+    return fig
+
+
+def percentile_panels(results: Mapping[tuple[str, str], object], which: str = "study", title: str = "") -> plt.Figure:
+    """Percent of (time-weighted) samples vs index, a panel per truck (Fig 5.18/5.21, A.1-A.6).
+
+    Parameters
+    ----------
+    results : ``{(vehicle, strategy): SimulationResult}`` of one road and one mu
+    which : index variant, ``study`` or ``min_axle``
+    """
+    vehicles = _ordered(v for v, _ in results)
+    fig, axes = plt.subplots(1, len(vehicles), figsize=(5.5 * len(vehicles), 4.5), squeeze=False, constrained_layout=True)
+    for j, v in enumerate(vehicles):
+        ax = axes[0, j]
+        for k, ((vv, s), r) in enumerate(results.items()):
+            if vv != v:
+                continue
+            idx = metrics.stability_indices(r)[which]
+            p, x = metrics.time_weighted_percentile_curve(idx, r.column("time_s"))
+            p20 = np.interp(20, p, x) if x.size else np.nan
+            ax.plot(x, p, label=f"{s} (P20 {p20:.3f})", color=_colour(s, k))
+        ax.set_title(v, fontsize=10)
+        ax.set_xlabel(f"index ({which}) [-]")
+        ax.set_ylabel("percent of samples [%]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title or "percent of samples vs index")
+    return fig
+
+
+def energy_panels(rows: pd.DataFrame, title: str = "") -> plt.Figure:
+    """Energy per loss category [kWh] and strategy, a panel per truck (Fig 5.22/5.23, A.7-A.10)."""
+    vehicles = _ordered(rows["vehicle"])
+    fig, axes = plt.subplots(len(vehicles), 1, figsize=(10, 4.2 * len(vehicles)), squeeze=False, constrained_layout=True)
+    x = np.arange(len(ENERGY_BARS))
+    for j, v in enumerate(vehicles):
+        ax = axes[j, 0]
+        sub = rows[rows["vehicle"] == v]
+        n = len(sub)
+        width = 0.8 / max(n, 1)
+        for k, (_, row) in enumerate(sub.iterrows()):
+            vals = [float(row.get(f"energy_{c}_kwh", np.nan)) for c, _ in ENERGY_BARS]
+            bars = ax.bar(x + (k - (n - 1) / 2) * width, vals, width, label=str(row["strategy"]), color=_colour(str(row["strategy"]), k))
+            ax.bar_label(bars, fmt="%.2f", fontsize=6, rotation=90, padding=2)
+        ax.set_xticks(x, [lbl for _, lbl in ENERGY_BARS], rotation=20, ha="right", fontsize=8)
+        ax.set_ylabel("energy [kWh]")
+        ax.set_title(v, fontsize=10)
+        ax.grid(axis="y", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title or "energy per loss category")
+    return fig
+
+
+def mu_sweep(rows: pd.DataFrame, vehicle: str, which: str = "study", percentile: int = 20, title: str = "") -> plt.Figure:
+    """Normalised energy (top) and the P20 lateral index (bottom) vs mu per strategy, a column per road."""
+    routes = _ordered(rows["route"])
+    strategies = _ordered(rows["strategy"])
+    fig, axes = plt.subplots(2, len(routes), figsize=(4.4 * len(routes), 6.5), squeeze=False, sharex=True, constrained_layout=True)
+    col = f"index_{which}_p{percentile}"
+    for j, r in enumerate(routes):
+        for k, s in enumerate(strategies):
+            sub = rows[(rows["route"] == r) & (rows["strategy"] == s)].sort_values("mu")
+            if sub.empty:
+                continue
+            axes[0, j].plot(sub["mu"], sub["normalised_energy"], marker="o", color=_colour(s, k), label=s)
+            axes[1, j].plot(sub["mu"], sub[col], marker="o", color=_colour(s, k), label=s)
+        axes[0, j].set_title(str(r), fontsize=10)
+        axes[1, j].set_xlabel("road friction coefficient mu [-]")
+        for i in range(2):
+            axes[i, j].grid(alpha=0.3)
+    axes[0, 0].set_ylabel("normalised total energy [-]")
+    axes[1, 0].set_ylabel(f"P{percentile} of lateral index ({which}) [-]")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(title or f"energy and lateral margin vs mu ({vehicle})")
+    return fig
+
+
+def usable(rows: pd.DataFrame, required: Sequence[str] = ("normalised_energy",)) -> pd.DataFrame:
+    """Rows of runs that produced results (no error) and have the required columns finite."""
+    if rows.empty:
+        return rows
+    ok = rows["stop_reason"] != "error"
+    for c in required:
+        if c not in rows.columns:
+            return rows.iloc[0:0]
+        ok &= pd.to_numeric(rows[c], errors="coerce").notna()
+    return rows[ok]
+
+
+__all__ = ["energy_panels", "mu_sweep", "percentile_panels", "tradeoff_panels", "usable"]

@@ -1,0 +1,79 @@
+"""Run keys: stable across processes, dict order and file locations; sensitive to every input."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+import axlewise
+from axlewise.experiments import canonical_json, load_experiment, resolved_inputs, run_key
+
+BASE = dict(vehicle="rigid-6x4", route="circle-200m", strategy="plm", mu=0.4, overrides={})
+
+
+def _key(**kw) -> str:
+    args = {**BASE, **kw}
+    return run_key(resolved_inputs(args["vehicle"], args["route"], args["strategy"], args["mu"], args["overrides"]),
+                   kw.get("repetition", 0))
+
+
+def test_key_is_stable_across_processes_and_hash_seeds():
+    code = ("from axlewise.experiments import load_experiment; import json; "
+            "print(json.dumps([r.key for r in load_experiment('study').runs]))")
+    keys = []
+    for seed in ("1", "12345"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        keys.append(json.loads(out.stdout))
+    assert keys[0] == keys[1] == [r.key for r in load_experiment("study").runs]
+
+
+def test_key_ignores_override_order_and_file_location(tmp_path):
+    ov = {"axles[2].gear_ratio": 20, "mass_kg": 24000.0}
+    assert _key(overrides=ov) == _key(overrides=dict(reversed(list(ov.items()))))
+    text = ('name = "x"\n[axes]\nvehicle = "rigid-4x4"\nroute = "road.toml"\nstrategy = "plm"\nmu = 0.5\n')
+    road = 'name = "road"\nkind = "circle"\nlength_m = 100\nradius_m = 200\nslope_rad = 0.0\nspeed_mps = 10.0\n'
+    keys = []
+    for d in ("a", "b"):
+        (tmp_path / d).mkdir()
+        (tmp_path / d / "road.toml").write_text(road)
+        (tmp_path / d / "exp.toml").write_text(text)
+        keys.append(load_experiment(tmp_path / d / "exp.toml").runs[0].key)
+    assert keys[0] == keys[1]
+    (tmp_path / "b" / "road.toml").write_text(road.replace("length_m = 100", "length_m = 101"))
+    assert load_experiment(tmp_path / "b" / "exp.toml").runs[0].key != keys[0]  # route content counts
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"vehicle": "rigid-4x4"},
+        {"route": "r180"},
+        {"strategy": "ilplm"},
+        {"mu": 0.5},
+        {"overrides": {"axles[2].gear_ratio": 20}},
+        {"overrides": {"sim.plant_dt_s": 0.001}},
+        {"overrides": {"driver.speed_kp_n_per_mps": 7000.0}},
+        {"repetition": 1},
+    ],
+)
+def test_every_input_changes_the_key(change):
+    assert _key(**change) != _key()
+
+
+def test_resolved_not_raw_inputs_are_hashed():
+    # the resolved specs are hashed: the axle shorthand lands in the drive unit, mu in sim
+    r = resolved_inputs("rigid-6x4", "circle-200m", "plm", 0.4, {"axles[2].gear_ratio": 20})
+    assert any(a.get("drive") and a["drive"]["gear_ratio"] == 20 for a in r["vehicle_spec"]["axles"])
+    assert r["sim"]["mu"] == 0.4 and "plant_dt_s" in r["sim"] and r["driver"]
+
+
+def test_package_version_is_part_of_the_key(monkeypatch):
+    before = _key()
+    monkeypatch.setattr(axlewise, "__version__", "999.0")
+    assert _key() != before
+    assert '"axlewise":"999.0"' in canonical_json(resolved_inputs("rigid-6x4", "circle-200m", "plm", 0.4, {}))
