@@ -135,3 +135,19 @@ def test_numba_disable_jit_runs_the_same_code(tmp_path):
     assert reason == r.stop_reason == "time"
     np.testing.assert_allclose(e_batt, r.table["energy_battery_j"], rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(ey, r.table["lateral_deviation_m"], rtol=1e-9, atol=1e-12)
+
+
+def test_route_stop_is_served(tmp_path):
+    """A stop on the route: the truck brakes to it, stands for its duration, then goes on."""
+    p = tmp_path / "stop.csv"
+    rows = ["s_m,curvature_1pm,grade,speed_limit_kmh,stop_s"]
+    rows += [f"{s},0,0,60,{'10' if s == 500 else ''}" for s in range(0, 1001, 10)]
+    p.write_text("\n".join(rows) + "\n")
+    r = aw.simulate("rigid-4x4", p, "plm", mu=0.8)
+    assert r.stop_reason == "distance"
+    t, s, v = r.column("time_s"), r.column("distance_m"), r.column("speed_mps")
+    still = (np.abs(v) < 0.1) & (s > 400)
+    assert still.any()
+    assert np.abs(s[still] - 500.0).max() < 3.0  # stopped at the stop
+    dwell = np.sum(np.diff(t)[still[:-1]])
+    assert 9.8 < dwell < 11.0

@@ -80,6 +80,7 @@ def build_route_arrays(route: Route, driver: DriverSpec, ds_m: float = 1.0) -> t
         acceleration_max_mps2=driver.acceleration_max_mps2,
         deceleration_max_mps2=driver.deceleration_max_mps2,
         start_speed_mps=max(driver.launch_speed_mps, route.start_speed_mps),
+        ds_m=ds_m,  # plan on the lookup grid: coarse route samples would stretch launches
     )
     v_ref = np.interp(s, s_plan, v_plan)
     # trip time of the plan; standstills at stops and the launch count at a 1 m/s floor

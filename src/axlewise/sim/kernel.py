@@ -166,17 +166,23 @@ def _controller(route, tables, ctrl, prob, aout, strategy, sparams, sstate, stat
     v_ref = interp_uniform(0.0, route.ds_m, route.speed_ref_mps, s)
     d_prev = max(v, ctrl.preview_speed_min_mps) * ctrl.speed_preview_s
     v_ahead = interp_uniform(0.0, route.ds_m, route.speed_ref_mps, s + d_prev)
-    # a stop on the route: stand still for its duration, then go on
+    # a stop on the route: brake to it, stand still for its duration, then go on
+    # (bitwise '&'/'|' on bools throughout: numba's short-circuit 'and'/'or' in functions that
+    # take NamedTuples of arrays cost ~0.3 us each, reference counting on the extra branches)
     k = int(loop[L_STOP_INDEX])
-    # bitwise '&'/'|' on bools throughout: numba's short-circuit 'and'/'or' in functions that
-    # take NamedTuples of arrays cost ~0.3 us each (reference counting on the extra branches)
-    if k < route.stops_s_m.size:
-        near = (loop[L_DWELLING] == 0.0) & (s >= route.stops_s_m[k] - ctrl.stop_window_m) & (abs(v) < ctrl.stop_speed_mps)
-    else:
-        near = False
-    if near:
-        loop[L_DWELLING] = 1.0
-        loop[L_DWELL_LEFT] = route.stops_duration_s[k]
+    if (k < route.stops_s_m.size) & (loop[L_DWELLING] == 0.0):
+        s_stop = route.stops_s_m[k]
+        if s >= s_stop - ctrl.stop_window_m:
+            # at (or past) the stop: the target is standstill until the stop is served
+            v_ref = 0.0
+            v_ahead = 0.0
+            if abs(v) < ctrl.stop_speed_mps:
+                loop[L_DWELLING] = 1.0
+                loop[L_DWELL_LEFT] = route.stops_duration_s[k]
+        elif s + d_prev > s_stop:
+            # the preview must not look past a stop that is still to be served
+            v_ahead = interp_uniform(0.0, route.ds_m, route.speed_ref_mps, s_stop)
+            d_prev = s_stop - s
     dwelling = loop[L_DWELLING] > 0.0
     if dwelling:
         v_ref = 0.0
