@@ -17,6 +17,7 @@ LOSS_CATEGORIES = (
     "rolling",  # rolling resistance, eq 2.2
     "aero",  # aerodynamic drag
     "brake",  # friction-brake heat, eq 2.6
+    "roll_damping",  # suspension roll dampers
     "em",  # electric machines (sum over axles; per axle in axle<i>_em_loss)
     "transmission",  # gear losses, eq 2.3
     "conversion",  # battery + inverter, eq 2.4/2.5

@@ -85,7 +85,7 @@ def _tiny_result():
         "energy_potential_j": np.array([0.0, 2.0e6]),
         "energy_battery_j": np.array([0.0, 4.5e6]),
     }
-    losses = {"slip_long": 0.1e6, "slip_lat": 0.05e6, "rolling": 0.6e6, "aero": 0.3e6, "brake": 0.05e6, "em": 0.25e6, "transmission": 0.1e6, "conversion": 0.05e6}
+    losses = {"slip_long": 0.1e6, "slip_lat": 0.05e6, "rolling": 0.6e6, "aero": 0.3e6, "brake": 0.05e6, "em": 0.25e6, "transmission": 0.1e6, "conversion": 0.04e6, "roll_damping": 0.01e6}
     for k, v in losses.items():
         d[f"energy_{k}_j"] = np.array([0.0, v])
     for i in (1, 2):

@@ -30,7 +30,7 @@ def _result(strategy: str, scale: float = 1.0) -> SimulationResult:
             d[f"wheel{a}{side}_fy_n"] = np.full(n, 0.1 * fz)
         d[f"axle{a}_em_loss_w"] = np.full(n, 3e3 * scale)
         d[f"axle{a}_em_on"] = (np.arange(n) % 50 < 25).astype(float)
-    for c in ("slip_long", "slip_lat", "rolling", "aero", "brake", "em", "transmission", "conversion", "battery", "kinetic", "potential"):
+    for c in ("slip_long", "slip_lat", "rolling", "aero", "brake", "roll_damping", "em", "transmission", "conversion", "battery", "kinetic", "potential"):
         d[f"energy_{c}_j"] = np.linspace(0, 1e6 * scale, n)
     md = {"strategy": strategy, "mu": 0.4, "vehicle": "rigid-4x4", "route": "circle-200m", "mass_kg": 17559.0, "n_axles": 2}
     return SimulationResult(pd.DataFrame(d), md)
