@@ -5,6 +5,7 @@
 >>> aw.metrics.summary(result)  # doctest: +SKIP
 """
 
+from . import _numba  # noqa: F401  (process-wide numba settings, before anything compiles)
 from . import metrics
 from .errors import InputError
 from .results import SimulationResult

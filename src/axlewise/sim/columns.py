@@ -113,3 +113,18 @@ def column_names(n_axles: int) -> list[str]:
 def n_columns(n_axles: int) -> int:
     """Number of recorder columns."""
     return N_GLOBAL + N_AXLE_COLS * n_axles + N_WHEEL_COLS * 2 * n_axles
+
+
+def compact(rows):
+    """A copy of recorder rows for the result (the buffer is reused)."""
+    return rows.copy()
+
+
+def to_frame(parts, n_axles: int):
+    """The tidy table from the recorder parts, in recording order."""
+    import numpy as np
+    import pandas as pd
+
+    names = column_names(n_axles)
+    data = np.concatenate(parts) if parts else np.zeros((0, len(names)))
+    return pd.DataFrame(data, columns=names)

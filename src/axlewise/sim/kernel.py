@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from ..control.allocation.build import fill_problem
+from ..control.allocation.dispatch import allocate_builtin
 from ..control.allocation.problem import SUM_DELIVERED_N, SUM_UNMET_N
 from ..control.driver import (
     interp_uniform,
@@ -144,21 +145,18 @@ STOP_ROLLOVER = 2
 STOP_STALL = 3
 STOP_TIME = 4
 STOP_NUMERICAL = 5
-STOP_BUFFER = 6
+STOP_FLUSH = -1  # not a stop: the recorder buffer is full
 
 
-# _controller and run_loop take the strategy as a compiled-function argument: numba cannot cache
-# such functions (and trying can fail in fresh worker processes), so they are compiled once per
-# process and strategy; everything they call is cached.
-@njit
-def _controller(route, tables, ctrl, prob, aout, strategy, sparams, sstate, state, loop, axle_state, fz, fy, speeds):
-    """One controller update: driver, limiter, allocation, actuator commands.
+@njit(cache=True)
+def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, fy, speeds):
+    """First half of a controller update: driver, allocation problem, limiter.
 
-    Takes no PlantParams (the few plant numbers it needs are in ``ctrl``): every NamedTuple of
-    arrays passed to a compiled call costs reference counting per array.
+    Returns the limited force request [N] for the allocation. Takes no PlantParams (the few
+    plant numbers it needs are in ``ctrl``): every NamedTuple of arrays passed to a compiled
+    call costs reference counting per array.
     """
     n = axle_state.shape[0]
-    t = loop[L_TIME]
     s = state[S_S]
     v = state[S_VX]
     kappa = interp_uniform(0.0, route.ds_m, route.curvature_1pm, s)
@@ -207,7 +205,16 @@ def _controller(route, tables, ctrl, prob, aout, strategy, sparams, sstate, stat
     loop[L_FREQ] = f_req
     loop[L_FSAT] = f_sat
     loop[L_FRES] = f_res
-    status = strategy(prob, f_sat, t, sparams, sstate, aout)
+    return f_sat
+
+
+@njit(cache=True)
+def _controller_commands(status, route, tables, ctrl, prob, aout, state, loop, axle_state, speeds):
+    """Second half of a controller update: actuator commands from the allocation, steering."""
+    n = axle_state.shape[0]
+    s = state[S_S]
+    v = state[S_VX]
+    dwelling = loop[L_DWELLING] > 0.0
     loop[L_STATUS] = status
     loop[L_UNMET] = aout.summary[SUM_UNMET_N]
     loop[L_FALLOC] = aout.summary[SUM_DELIVERED_N]
@@ -330,11 +337,135 @@ def _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state):
         r[b + C.WC_OMEGA] = state[S_WHEEL0 + w]
 
 
-@njit
-def run_loop(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, inputs, pout, loop, axle_state, rec, t_chunk_end_s):
-    """Advance the closed loop until ``t_chunk_end_s`` or a stop condition.
+@njit(cache=True)
+def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
+    """One plant step: actuators, power flow, battery, plant, stop conditions, recorder.
 
-    Returns the stop code (``STOP_NONE`` when the chunk ended without a stop).
+    Returns a stop code, ``STOP_FLUSH`` when the recorder buffer is full (not a stop: the caller
+    empties it and goes on) or ``STOP_NONE``.
+    """
+    n = p.n_axles
+    dt = ctrl.dt_s
+    step = int(loop[L_STEP])
+    # actuators and the powertrain's power flow at the current wheel speeds
+    p_em = 0.0
+    p_tr = 0.0
+    p_conv = 0.0
+    p_batt = 0.0
+    for i in range(n):
+        # written out, not a call: a call taking the PlantParams tuple costs its refcounts
+        v_ax = 0.5 * (state[S_WHEEL0 + 2 * i] + state[S_WHEEL0 + 2 * i + 1]) * ctrl.rolling_radius_m[i]
+        axle_state[i, X_SPEED] = v_ax
+        mode = int(axle_state[i, X_MODE])
+        if mode == STATE_ON:
+            axle_state[i, X_TORQUE] = machine_torque_step(tables, i, axle_state[i, X_TORQUE], axle_state[i, X_TORQUE_CMD], dt)
+        else:
+            axle_state[i, X_TORQUE] = 0.0
+        axle_state[i, X_BRAKE] = brake_force_step(axle_state[i, X_BRAKE], axle_state[i, X_BRAKE_CMD], dt, ctrl.brake_time_constant_s[i])
+        # the e-axle's power flow: powertrain.axle_power_flow written out in place, because
+        # binding the DriveTables NamedTuple in a call costs ~0.25 us (reference counting of
+        # its ~30 arrays); tests/unit/sim check that both give the same numbers
+        force = 0.0
+        loss = 0.0
+        trans = 0.0
+        p_term = 0.0
+        pb = 0.0
+        if (tables.driven[i] == 1) & ((mode != STATE_DECLUTCHED) | (tables.clutch[i] == 0)):
+            w_m = v_ax * tables.gear_ratio[i] / tables.wheel_radius_m[i]
+            if mode == STATE_ON:
+                torque = axle_state[i, X_TORQUE]
+                loss = machine_loss_w(tables, i, w_m, torque)
+            else:
+                drag = tables.machine_params[i, P_DRAG]
+                torque = -drag if w_m > 0.0 else (drag if w_m < 0.0 else 0.0)
+                loss = machine_loss_off_w(tables, i, w_m)
+            p_term = torque * w_m + loss
+            force = wheel_force_n(torque, v_ax, tables.gear_ratio[i], tables.wheel_radius_m[i], tables.efficiency[i])
+            trans = transmission_loss_w(force, v_ax, tables.efficiency[i])
+            pb = battery_power_w(p_term, tables.battery_efficiency_motoring, tables.battery_efficiency_generating)
+        if tables.driven[i] == 1:
+            axle_state[i, X_OVERSPEED] = 1.0 if axle_overspeed_flag(tables, i, axle_motor_speed_radps(tables, i, v_ax)) else 0.0
+        if not math.isfinite(loss):
+            # over max speed the machine has no torque capability and no defined loss
+            force, loss, trans, p_term, pb = 0.0, 0.0, 0.0, 0.0, 0.0
+        axle_state[i, X_FORCE] = force
+        axle_state[i, X_LOSS] = loss
+        axle_state[i, X_TRANS] = trans
+        axle_state[i, X_E_LOSS] += loss * dt
+        inputs[in_drive(i)] = force * p.rolling_radius_m[i]
+        inputs[in_brake(i, n)] = axle_state[i, X_BRAKE]
+        p_em += loss
+        p_tr += trans
+        p_conv += pb - p_term
+        p_batt += pb
+    loop[L_P_EM] = p_em
+    loop[L_P_TRANS] = p_tr
+    loop[L_P_CONV] = p_conv
+    loop[L_P_BATT] = p_batt
+    loop[L_E_EM] += p_em * dt
+    loop[L_E_TRANS] += p_tr * dt
+    loop[L_E_CONV] += p_conv * dt
+    loop[L_E_BATT] += p_batt * dt
+    soc, e_out, e_in = battery_step(loop[L_SOC], loop[L_E_BATT_OUT], loop[L_E_BATT_IN], p_batt, dt, tables.battery_capacity_j)
+    loop[L_SOC] = soc
+    loop[L_E_BATT_OUT] = e_out
+    loop[L_E_BATT_IN] = e_in
+    inputs[IN_STEER] = loop[L_DELTA]
+    inputs[IN_CURVATURE] = interp_uniform(0.0, route.ds_m, route.curvature_1pm, state[S_S])
+    inputs[IN_GRADE] = math.atan(interp_uniform(0.0, route.ds_m, route.grade, state[S_S]))
+    inputs[IN_MU] = ctrl.mu
+    plant_step(state, inputs, p, dt, pout)
+    nw = 2 * n
+    for i in range(n):
+        axle_state[i, X_FZ] = pout[out_wheel(W_FZ, 2 * i, nw)] + pout[out_wheel(W_FZ, 2 * i + 1, nw)]
+        axle_state[i, X_FY] = pout[out_wheel(W_FY, 2 * i, nw)] + pout[out_wheel(W_FY, 2 * i + 1, nw)]
+    loop[L_TIME] += dt
+    loop[L_STEP] = step + 1
+    # ---- stop conditions (study §3.3.6)
+    code = STOP_NONE
+    v = state[S_VX]
+    if not (math.isfinite(v) & math.isfinite(state[S_ROLL]) & math.isfinite(state[S_S])):
+        code = STOP_NUMERICAL
+    elif state[S_S] >= route.length_m:
+        code = STOP_DISTANCE
+    elif abs(state[S_ROLL]) > ctrl.rollover_angle_rad:
+        code = STOP_ROLLOVER
+    else:
+        if v > ctrl.stall_speed_mps:
+            loop[L_LAUNCHED] = 1.0
+        # a planned standstill is not a stall: count only while the plan wants motion
+        if (loop[L_LAUNCHED] > 0.0) & (v < ctrl.stall_speed_mps) & (loop[L_DWELLING] == 0.0) & (loop[L_VREF] > ctrl.stall_speed_mps):
+            loop[L_SLOW_TIME] += dt
+        else:
+            loop[L_SLOW_TIME] = 0.0
+        if loop[L_SLOW_TIME] >= ctrl.stall_time_s:
+            code = STOP_STALL
+        elif loop[L_TIME] >= ctrl.time_max_s:
+            code = STOP_TIME
+    # ---- recorder (time and distance triggers, and the last state)
+    row = int(loop[L_N_REC])
+    if (code != STOP_NONE) | (loop[L_TIME] >= loop[L_NEXT_REC_T] - 1e-9) | (state[S_S] >= loop[L_NEXT_REC_S]):
+        _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state)
+        loop[L_N_REC] = row + 1
+        while loop[L_NEXT_REC_T] <= loop[L_TIME] + 1e-9:
+            loop[L_NEXT_REC_T] += ctrl.record_dt_s
+        while loop[L_NEXT_REC_S] <= state[S_S]:
+            loop[L_NEXT_REC_S] += ctrl.record_ds_m
+    if code != STOP_NONE:
+        loop[L_STOP_CODE] = code
+        return code
+    if loop[L_N_REC] >= rec.shape[0]:
+        return STOP_FLUSH
+    return STOP_NONE
+
+
+@njit(cache=True)
+def run_loop(route, p, tables, ctrl, prob, aout, strategy_id, sparams, sstate, state, inputs, pout, loop, axle_state, rec, t_chunk_end_s):
+    """Advance the closed loop with built-in strategy ``strategy_id`` until ``t_chunk_end_s``.
+
+    Cached to disk: the strategy is chosen by an integer (:mod:`~axlewise.control.allocation.dispatch`).
+    Returns a stop code, ``STOP_FLUSH`` (recorder full: empty it and call again) or ``STOP_NONE``
+    (the chunk ended without a stop).
     """
     n = p.n_axles
     dt = ctrl.dt_s
@@ -343,117 +474,33 @@ def run_loop(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, stat
     speeds = np.zeros(n)
     every = ctrl.controller_every
     while loop[L_TIME] < t_chunk_end_s - 0.5 * dt:
-        step = int(loop[L_STEP])
-        if step % every == 0:
-            _controller(route, tables, ctrl, prob, aout, strategy, sparams, sstate, state, loop, axle_state, fz, fy, speeds)
-        # actuators and the powertrain's power flow at the current wheel speeds
-        p_em = 0.0
-        p_tr = 0.0
-        p_conv = 0.0
-        p_batt = 0.0
-        for i in range(n):
-            # written out, not a call: a call taking the PlantParams tuple costs its refcounts
-            v_ax = 0.5 * (state[S_WHEEL0 + 2 * i] + state[S_WHEEL0 + 2 * i + 1]) * ctrl.rolling_radius_m[i]
-            axle_state[i, X_SPEED] = v_ax
-            mode = int(axle_state[i, X_MODE])
-            if mode == STATE_ON:
-                axle_state[i, X_TORQUE] = machine_torque_step(tables, i, axle_state[i, X_TORQUE], axle_state[i, X_TORQUE_CMD], dt)
-            else:
-                axle_state[i, X_TORQUE] = 0.0
-            axle_state[i, X_BRAKE] = brake_force_step(axle_state[i, X_BRAKE], axle_state[i, X_BRAKE_CMD], dt, ctrl.brake_time_constant_s[i])
-            # the e-axle's power flow: powertrain.axle_power_flow written out in place, because
-            # binding the DriveTables NamedTuple in a call costs ~0.25 us (reference counting of
-            # its ~30 arrays); tests/unit/sim check that both give the same numbers
-            force = 0.0
-            loss = 0.0
-            trans = 0.0
-            p_term = 0.0
-            pb = 0.0
-            if (tables.driven[i] == 1) & ((mode != STATE_DECLUTCHED) | (tables.clutch[i] == 0)):
-                w_m = v_ax * tables.gear_ratio[i] / tables.wheel_radius_m[i]
-                if mode == STATE_ON:
-                    torque = axle_state[i, X_TORQUE]
-                    loss = machine_loss_w(tables, i, w_m, torque)
-                else:
-                    drag = tables.machine_params[i, P_DRAG]
-                    torque = -drag if w_m > 0.0 else (drag if w_m < 0.0 else 0.0)
-                    loss = machine_loss_off_w(tables, i, w_m)
-                p_term = torque * w_m + loss
-                force = wheel_force_n(torque, v_ax, tables.gear_ratio[i], tables.wheel_radius_m[i], tables.efficiency[i])
-                trans = transmission_loss_w(force, v_ax, tables.efficiency[i])
-                pb = battery_power_w(p_term, tables.battery_efficiency_motoring, tables.battery_efficiency_generating)
-            if tables.driven[i] == 1:
-                axle_state[i, X_OVERSPEED] = 1.0 if axle_overspeed_flag(tables, i, axle_motor_speed_radps(tables, i, v_ax)) else 0.0
-            if not math.isfinite(loss):
-                # over max speed the machine has no torque capability and no defined loss
-                force, loss, trans, p_term, pb = 0.0, 0.0, 0.0, 0.0, 0.0
-            axle_state[i, X_FORCE] = force
-            axle_state[i, X_LOSS] = loss
-            axle_state[i, X_TRANS] = trans
-            axle_state[i, X_E_LOSS] += loss * dt
-            inputs[in_drive(i)] = force * p.rolling_radius_m[i]
-            inputs[in_brake(i, n)] = axle_state[i, X_BRAKE]
-            p_em += loss
-            p_tr += trans
-            p_conv += pb - p_term
-            p_batt += pb
-        loop[L_P_EM] = p_em
-        loop[L_P_TRANS] = p_tr
-        loop[L_P_CONV] = p_conv
-        loop[L_P_BATT] = p_batt
-        loop[L_E_EM] += p_em * dt
-        loop[L_E_TRANS] += p_tr * dt
-        loop[L_E_CONV] += p_conv * dt
-        loop[L_E_BATT] += p_batt * dt
-        soc, e_out, e_in = battery_step(loop[L_SOC], loop[L_E_BATT_OUT], loop[L_E_BATT_IN], p_batt, dt, tables.battery_capacity_j)
-        loop[L_SOC] = soc
-        loop[L_E_BATT_OUT] = e_out
-        loop[L_E_BATT_IN] = e_in
-        inputs[IN_STEER] = loop[L_DELTA]
-        inputs[IN_CURVATURE] = interp_uniform(0.0, route.ds_m, route.curvature_1pm, state[S_S])
-        inputs[IN_GRADE] = math.atan(interp_uniform(0.0, route.ds_m, route.grade, state[S_S]))
-        inputs[IN_MU] = ctrl.mu
-        plant_step(state, inputs, p, dt, pout)
-        nw = 2 * n
-        for i in range(n):
-            axle_state[i, X_FZ] = pout[out_wheel(W_FZ, 2 * i, nw)] + pout[out_wheel(W_FZ, 2 * i + 1, nw)]
-            axle_state[i, X_FY] = pout[out_wheel(W_FY, 2 * i, nw)] + pout[out_wheel(W_FY, 2 * i + 1, nw)]
-        loop[L_TIME] += dt
-        loop[L_STEP] = step + 1
-        # ---- stop conditions (study §3.3.6)
-        code = STOP_NONE
-        v = state[S_VX]
-        if not (math.isfinite(v) & math.isfinite(state[S_ROLL]) & math.isfinite(state[S_S])):
-            code = STOP_NUMERICAL
-        elif state[S_S] >= route.length_m:
-            code = STOP_DISTANCE
-        elif abs(state[S_ROLL]) > ctrl.rollover_angle_rad:
-            code = STOP_ROLLOVER
-        else:
-            if v > ctrl.stall_speed_mps:
-                loop[L_LAUNCHED] = 1.0
-            # a planned standstill is not a stall: count only while the plan wants motion
-            if (loop[L_LAUNCHED] > 0.0) & (v < ctrl.stall_speed_mps) & (loop[L_DWELLING] == 0.0) & (loop[L_VREF] > ctrl.stall_speed_mps):
-                loop[L_SLOW_TIME] += dt
-            else:
-                loop[L_SLOW_TIME] = 0.0
-            if loop[L_SLOW_TIME] >= ctrl.stall_time_s:
-                code = STOP_STALL
-            elif loop[L_TIME] >= ctrl.time_max_s:
-                code = STOP_TIME
-        # ---- recorder (time and distance triggers, and the last state)
-        row = int(loop[L_N_REC])
-        if (code != STOP_NONE) | (loop[L_TIME] >= loop[L_NEXT_REC_T] - 1e-9) | (state[S_S] >= loop[L_NEXT_REC_S]):
-            if row >= rec.shape[0]:
-                loop[L_STOP_CODE] = STOP_BUFFER
-                return STOP_BUFFER
-            _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state)
-            loop[L_N_REC] = row + 1
-            while loop[L_NEXT_REC_T] <= loop[L_TIME] + 1e-9:
-                loop[L_NEXT_REC_T] += ctrl.record_dt_s
-            while loop[L_NEXT_REC_S] <= state[S_S]:
-                loop[L_NEXT_REC_S] += ctrl.record_ds_m
+        if int(loop[L_STEP]) % every == 0:
+            f_sat = _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, fy, speeds)
+            status = allocate_builtin(strategy_id, prob, f_sat, loop[L_TIME], sparams, sstate, aout)
+            _controller_commands(status, route, tables, ctrl, prob, aout, state, loop, axle_state, speeds)
+        code = _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec)
         if code != STOP_NONE:
-            loop[L_STOP_CODE] = code
+            return code
+    return STOP_NONE
+
+
+# the same loop for a third-party strategy passed as a compiled function: numba cannot cache a
+# function taking a function argument, so this one is compiled once per process and strategy
+@njit
+def run_loop_plugin(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, inputs, pout, loop, axle_state, rec, t_chunk_end_s):
+    """:func:`run_loop` for a strategy given as a compiled function (not cached)."""
+    n = p.n_axles
+    dt = ctrl.dt_s
+    fz = np.zeros(n)
+    fy = np.zeros(n)
+    speeds = np.zeros(n)
+    every = ctrl.controller_every
+    while loop[L_TIME] < t_chunk_end_s - 0.5 * dt:
+        if int(loop[L_STEP]) % every == 0:
+            f_sat = _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, fy, speeds)
+            status = strategy(prob, f_sat, loop[L_TIME], sparams, sstate, aout)
+            _controller_commands(status, route, tables, ctrl, prob, aout, state, loop, axle_state, speeds)
+        code = _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec)
+        if code != STOP_NONE:
             return code
     return STOP_NONE

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import platform
 import time
 from collections.abc import Callable, Iterable, Mapping
@@ -28,13 +27,16 @@ from .kernel import (
     L_SOC,
     L_STOP_CODE,
     LOOP_SIZE,
+    STOP_FLUSH,
     STOP_NONE,
     X_FZ,
     run_loop,
+    run_loop_plugin,
 )
 
-STOP_NAMES = {1: "distance", 2: "rollover", 3: "stall", 4: "time", 5: "numerical", 6: "buffer-full", 0: "interrupted"}
+STOP_NAMES = {1: "distance", 2: "rollover", 3: "stall", 4: "time", 5: "numerical", 0: "interrupted"}
 CHUNK_S = 60.0  # simulated seconds per compiled call (progress and Ctrl-C in between)
+RECORDER_ROWS = 4096  # rows of the recorder buffer (emptied whenever it fills)
 
 
 def _split_overrides(overrides: Mapping[str, Any]) -> tuple[dict, dict, dict]:
@@ -100,6 +102,7 @@ def simulate(
         Also when the run stops early (rollover, stall, ...): ``metadata['stop_reason']``.
     """
     from ..control.allocation import get_strategy
+    from ..control.allocation.dispatch import NO_BUILTIN_ID, builtin_id
     from ..control.allocation.build import ilplm_params
     from ..control.allocation.problem import new_output, new_problem_arrays, new_state
     from ..powertrain import build_drive_tables
@@ -151,15 +154,31 @@ def simulate(
     loop[L_NEXT_REC_S] = 0.0
     axs = np.zeros((n, AXLE_STATE_COLS))
     axs[:, X_FZ] = p.fz_static_n
-    rows = int(math.ceil(time_max * simspec.record_rate_hz + rte.length_m / simspec.record_every_m)) + 16
-    rec = np.zeros((rows, C.n_columns(n)))
+    # the recorder buffer holds one chunk's rows; when it fills, the kernel returns STOP_FLUSH
+    # and its rows move to the result (so memory follows what is recorded, whatever the route)
+    rec = np.zeros((RECORDER_ROWS, C.n_columns(n)))
+    parts: list[np.ndarray] = []
     build_s = time.perf_counter() - t_build
 
-    # numba specialises the loop on the strategy function it receives; a loop that takes a
-    # function argument cannot be cached to disk, so each process compiles it once per
-    # strategy (compile_time_s in the metadata); later runs in the process reuse it
+    sid = builtin_id(fn)
+
     def advance(t_end_s: float) -> int:
-        return run_loop(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end_s)
+        # built-in strategies run in the cached kernel; a third-party strategy specialises the
+        # uncached plugin loop on its function (compiled once per process and strategy)
+        while True:
+            if sid != NO_BUILTIN_ID:
+                code = run_loop(rarr, p, tables, ctrl, prob, aout, sid, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end_s)
+            else:
+                code = run_loop_plugin(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end_s)
+            if code != STOP_FLUSH:
+                return code
+            flush()
+
+    def flush() -> None:
+        k = int(loop[L_N_REC])
+        if k:
+            parts.append(C.compact(rec[:k]))
+            loop[L_N_REC] = 0.0
 
     # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
     t_c = time.perf_counter()
@@ -179,8 +198,9 @@ def simulate(
         error = "interrupted by the user"
         code = 0
     wall = time.perf_counter() - t0
-    n_rec = int(loop[L_N_REC])
-    table = pd.DataFrame(rec[:n_rec], columns=C.column_names(n))
+    flush()
+    table = C.to_frame(parts, n)
+    n_rec = len(table)
     sim_time = float(table["time_s"].iloc[-1]) if n_rec else 0.0
     meta = {
         "vehicle": veh.name,

@@ -1,0 +1,42 @@
+"""Built-in strategies dispatched by an integer inside compiled code.
+
+A compiled loop that receives a strategy as a function argument cannot be cached to disk, so the
+simulation kernel calls the built-in strategies through :func:`allocate_builtin` with an integer
+id instead (one cached kernel for all of them). Strategies registered by third parties have no
+id and run through the kernel's function-argument path (compiled once per process).
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .efu import efu
+from .ilplm import ilplm, ilplm_exact
+from .plm import plm
+
+#: built-in strategy functions in id order; ids are positions in this tuple
+BUILTIN = (efu, plm, ilplm, ilplm_exact)
+NO_BUILTIN_ID = -1
+
+
+def builtin_id(fn) -> int:
+    """Id of a compiled strategy function for :func:`allocate_builtin`, or ``NO_BUILTIN_ID``.
+
+    Resolved by identity, so a built-in registered under another name keeps the cached path.
+    """
+    for k, f in enumerate(BUILTIN):
+        if fn is f:
+            return k
+    return NO_BUILTIN_ID
+
+
+@njit(cache=True)
+def allocate_builtin(strategy_id, prob, request_n, time_s, params, state, out):
+    """Call built-in strategy ``strategy_id`` (shared signature, see :mod:`.registry`)."""
+    if strategy_id == 0:
+        return efu(prob, request_n, time_s, params, state, out)
+    if strategy_id == 1:
+        return plm(prob, request_n, time_s, params, state, out)
+    if strategy_id == 2:
+        return ilplm(prob, request_n, time_s, params, state, out)
+    return ilplm_exact(prob, request_n, time_s, params, state, out)

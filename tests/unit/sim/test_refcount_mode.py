@@ -1,0 +1,53 @@
+"""axlewise's non-atomic reference counts free what they should, and the switch works."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+SCRIPT = textwrap.dedent(
+    """
+    import numpy as np
+    import axlewise
+    from axlewise import _numba
+    from numba import njit
+    from numba.core.runtime import rtsys
+
+    @njit
+    def churn(n):
+        s = 0.0
+        for k in range(n):
+            a = np.ones(16 + k % 7)      # allocated and freed inside compiled code
+            t = (a, a[1:], a.copy())     # tuples of arrays: incref/decref traffic
+            s += t[0][0] + t[1].sum() + t[2][-1]
+        return s
+
+    churn(1)  # compile (starts numba's runtime)
+    before = rtsys.get_allocation_stats()
+    assert churn(20000) > 0
+    after = rtsys.get_allocation_stats()
+    print(_numba.NON_ATOMIC_REFCOUNT, after.alloc - before.alloc, after.free - before.free, after.mi_alloc - before.mi_alloc, after.mi_free - before.mi_free)
+    """
+)
+
+
+def _run(env_extra):
+    env = {**os.environ, "NUMBA_NRT_STATS": "1", **env_extra}
+    out = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, check=True)
+    mode, alloc, free, mi_alloc, mi_free = out.stdout.split()
+    return mode == "True", int(alloc), int(free), int(mi_alloc), int(mi_free)
+
+
+def test_non_atomic_counts_free_every_array():
+    mode, alloc, free, mi_alloc, mi_free = _run({"AXLEWISE_ATOMIC_REFCOUNT": "0"})
+    assert mode is True
+    assert alloc >= 40000  # the churn really allocated
+    assert (alloc, mi_alloc) == (free, mi_free)  # and every allocation was freed
+
+
+def test_atomic_counts_on_request():
+    mode, alloc, free, mi_alloc, mi_free = _run({"AXLEWISE_ATOMIC_REFCOUNT": "1"})
+    assert mode is False
+    assert (alloc, mi_alloc) == (free, mi_free)
