@@ -106,6 +106,9 @@ def run_comparison(
             except Exception as exc:  # a failing run is recorded, the others go on
                 outcome[s] = f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=3)}"
     else:
+        from .sim import compile_kernel
+
+        compile_kernel()  # once here; the workers load it from numba's disk cache
         ctx = mp.get_context("spawn")  # clean workers: no inherited state, same as a cluster
         shared = ctx.Array("d", len(strategies))
         with ProcessPoolExecutor(n_workers, mp_context=ctx, initializer=_init_worker, initargs=(shared,)) as pool:

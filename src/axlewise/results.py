@@ -72,7 +72,7 @@ class SimulationResult:
         tbl = tbl.replace_schema_metadata(meta)
         path = Path(path)
         with atomic_path(path) as tmp:
-            pq.write_table(tbl, tmp)
+            pq.write_table(tbl, tmp, compression="zstd")
         return path
 
     @classmethod

@@ -258,6 +258,9 @@ def _run_pool(pending: list[RunSpec], out: Path, n: int, record: Callable[[dict]
     from concurrent.futures.process import BrokenProcessPool
 
     broken: list[RunSpec] = []
+    from ..sim import compile_kernel
+
+    compile_kernel()  # once here; the workers load it from numba's disk cache
     ctx = mp.get_context("spawn")  # clean workers, like a cluster's: no inherited state
     stop = ctx.Value("b", 0)
     slots = ctx.Array("d", len(pending))

@@ -1,5 +1,5 @@
 """The simulation loop: specs -> compiled arrays, the compiled closed loop, the recorder."""
 
-from .run import STOP_NAMES, simulate
+from .run import STOP_NAMES, compile_kernel, simulate
 
-__all__ = ["STOP_NAMES", "simulate"]
+__all__ = ["STOP_NAMES", "compile_kernel", "simulate"]

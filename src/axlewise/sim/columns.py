@@ -115,16 +115,49 @@ def n_columns(n_axles: int) -> int:
     return N_GLOBAL + N_AXLE_COLS * n_axles + N_WHEEL_COLS * 2 * n_axles
 
 
-def compact(rows):
-    """A copy of recorder rows for the result (the buffer is reused)."""
-    return rows.copy()
+def is_float64(name: str) -> bool:
+    """Whether a column is kept in float64 in the result (the rest is float32).
+
+    Running integrals (``energy_*``), time, distance and state of charge keep float64: the
+    energy closure and per-km figures are differences of large, slowly growing numbers.
+    Everything else (forces, speeds, angles, powers) is exact to ~6e-8 relative in float32,
+    far below the model's own error, and halves the memory of a run.
+    """
+    return name.startswith("energy_") or name in ("time_s", "distance_m", "soc")
+
+
+def compact(rows, n_axles: int):
+    """The recorder rows as (float64 columns, float32 columns), copies (the buffer is reused)."""
+    import numpy as np
+
+    wide, narrow = _split(n_axles)
+    return rows[:, wide], rows[:, narrow].astype(np.float32)
 
 
 def to_frame(parts, n_axles: int):
-    """The tidy table from the recorder parts, in recording order."""
+    """The tidy table from the recorder parts (:func:`compact`), in recording order."""
     import numpy as np
     import pandas as pd
 
     names = column_names(n_axles)
-    data = np.concatenate(parts) if parts else np.zeros((0, len(names)))
-    return pd.DataFrame(data, columns=names)
+    wide, narrow = _split(n_axles)
+    if parts:
+        a64 = np.concatenate([p[0] for p in parts])
+        a32 = np.concatenate([p[1] for p in parts])
+    else:
+        a64 = np.zeros((0, wide.size))
+        a32 = np.zeros((0, narrow.size), dtype=np.float32)
+    cols = {}
+    for k, j in enumerate(wide):
+        cols[names[j]] = a64[:, k]
+    for k, j in enumerate(narrow):
+        cols[names[j]] = a32[:, k]
+    return pd.DataFrame({name: cols[name] for name in names}, copy=False)
+
+
+def _split(n_axles: int):
+    import numpy as np
+
+    names = column_names(n_axles)
+    flags = np.array([is_float64(c) for c in names])
+    return np.flatnonzero(flags), np.flatnonzero(~flags)

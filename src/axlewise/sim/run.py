@@ -177,7 +177,7 @@ def simulate(
     def flush() -> None:
         k = int(loop[L_N_REC])
         if k:
-            parts.append(C.compact(rec[:k]))
+            parts.append(C.compact(rec[:k], n))
             loop[L_N_REC] = 0.0
 
     # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
@@ -230,6 +230,23 @@ def simulate(
     return SimulationResult(table, meta)
 
 
+def compile_kernel() -> float:
+    """Compile the closed-loop kernel, or load it from numba's disk cache; returns seconds.
+
+    Called in a parent process before it fans runs out to worker processes, so a cold cache is
+    compiled once and every worker loads it (a few tenths of a second) instead of compiling it.
+    """
+    import numpy as np
+
+    from ..road import Route
+
+    s = np.array([0.0, 10.0])
+    straight = Route("compile", s, np.zeros(2), np.zeros(2), np.zeros(2), np.full(2, 10.0))
+    t = time.perf_counter()
+    simulate("rigid-4x4", straight, "plm", overrides={"sim.time_max_s": 0.05})
+    return time.perf_counter() - t
+
+
 def load_vehicle_from_spec(spec: VehicleSpec, overrides: Mapping[str, Any]) -> VehicleSpec:
     """Apply overrides to an in-memory spec (re-validated)."""
     if not overrides:
@@ -252,6 +269,6 @@ def _versions() -> dict[str, str]:
     return {"axlewise": __version__, "python": platform.python_version(), "numpy": np.__version__, "numba": numba.__version__, "pydantic": pydantic.__version__, "pandas": pd.__version__}
 
 
-__all__ = ["STOP_NAMES", "simulate"]
+__all__ = ["STOP_NAMES", "compile_kernel", "simulate"]
 
 
