@@ -5,8 +5,10 @@
 >>> aw.metrics.summary(result)  # doctest: +SKIP
 """
 
-from . import _numba  # noqa: F401  (process-wide numba settings, before anything compiles)
-from . import metrics
+from . import (
+    _numba,  # noqa: F401  (process-wide numba settings, before anything compiles)
+    metrics,
+)
 from .errors import InputError
 from .results import SimulationResult
 from .specs import load_machine, load_tyre, load_vehicle

@@ -102,8 +102,8 @@ def simulate(
         Also when the run stops early (rollover, stall, ...): ``metadata['stop_reason']``.
     """
     from ..control.allocation import get_strategy
-    from ..control.allocation.dispatch import NO_BUILTIN_ID, builtin_id
     from ..control.allocation.build import ilplm_params
+    from ..control.allocation.dispatch import NO_BUILTIN_ID, builtin_id
     from ..control.allocation.problem import new_output, new_problem_arrays, new_state
     from ..powertrain import build_drive_tables
     from ..vehicle.params import build_plant_params
