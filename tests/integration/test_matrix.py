@@ -160,7 +160,7 @@ def test_interrupted_sweep_leaves_no_partial_file_and_resumes(exp_file, inline, 
     assert_same_results(inline, out)
 
 
-def test_a_local_worker_killed_mid_sweep_loses_and_duplicates_nothing(exp_file, inline, tmp_path):
+def test_a_local_worker_killed_mid_sweep_loses_and_duplicates_nothing(tmp_path):
     """A worker process that dies breaks the pool: its runs go to a fresh pool, none is lost."""
     import multiprocessing
     import os
@@ -168,33 +168,43 @@ def test_a_local_worker_killed_mid_sweep_loses_and_duplicates_nothing(exp_file, 
     import threading
     import time
 
+    # runs long enough (~0.3 s each) that the kill lands in the middle of the sweep: the loop
+    # loads from numba's disk cache, so the workers no longer spend seconds compiling
+    exp = make_experiment(tmp_path / "exp", EXPERIMENT)
+    road = tmp_path / "exp" / "road.toml"
+    road.write_text(ROAD.replace("length_m = 120", "length_m = 2500"))
+    ref = tmp_path / "inline"
+    run_experiment(exp, ref, workers=1, report=False)
+    out = tmp_path / "pool"
     outcome: dict = {}
 
     def sweep() -> None:
         try:
-            outcome["res"] = run_experiment(exp_file, tmp_path, workers=2, report=False)
+            outcome["res"] = run_experiment(exp, out, workers=2, report=False)
         except BaseException as exc:  # surfaced below
             outcome["exc"] = exc
 
     th = threading.Thread(target=sweep)
     th.start()
-    victim = None
+    killed = None
     deadline = time.monotonic() + 120
-    while victim is None and time.monotonic() < deadline:
+    while killed is None and time.monotonic() < deadline and th.is_alive():
         kids = multiprocessing.active_children()
-        if len(kids) >= 2:
-            time.sleep(3.0)  # the workers are importing and compiling their first runs
-            victim = kids[0]
-        time.sleep(0.05)
-    assert victim is not None
-    os.kill(victim.pid, signal.SIGKILL)
+        if len(kids) >= 2 and list((out / "runs").glob("*.parquet")):
+            try:  # a run has finished: the workers are mid-sweep
+                os.kill(kids[0].pid, signal.SIGKILL)
+                killed = kids[0].pid
+            except ProcessLookupError:  # that one just exited: try again
+                pass
+        time.sleep(0.01)
     th.join(300)
+    assert killed is not None, "the sweep ended before a worker could be killed"
     assert not th.is_alive() and "exc" not in outcome, outcome.get("exc")
     res = outcome["res"]
-    keys = list(comparable(inline)["key"])
+    keys = list(comparable(ref)["key"])
     assert not res.failed and sorted(res.executed) == sorted(keys)  # each run recorded once
-    assert not leftovers(tmp_path)
-    assert_same_results(inline, tmp_path)
+    assert not leftovers(out)
+    assert_same_results(ref, out)
 
 
 def test_failing_and_early_stopping_runs_are_recorded(tmp_path, monkeypatch):
