@@ -14,14 +14,29 @@ Non-atomic reference counting
     numba's atomic counters. Nothing changes if numba's runtime had already started before
     axlewise was imported (then the counters stay atomic); :data:`NON_ATOMIC_REFCOUNT` tells
     which mode is active.
+
+A disk cache that cannot go stale
+    numba checks a cached function against its own source file only, so a change in a function
+    it calls from another module leaves a stale machine-code copy in use. axlewise therefore
+    keeps numba's cache in a folder named after a hash of all of its own source files
+    (``~/.cache/axlewise/numba-<hash>``, or under ``$XDG_CACHE_HOME``, ``$AXLEWISE_CACHE_DIR``
+    or ``$NUMBA_CACHE_DIR`` when set): any change to any module compiles everything afresh once,
+    an unchanged installation loads everything. The few most recent folders are kept.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+import shutil
+import time
+from pathlib import Path
 
 #: True when numba's reference counts are plain (non-atomic) updates in this process
 NON_ATOMIC_REFCOUNT = False
+#: folder of numba's disk cache in this process (None: numba's default, next to the sources)
+CACHE_DIR: Path | None = None
+KEEP_CACHES = 4  # most recent cache folders kept (other versions or checkouts in use)
 
 
 def _non_atomic_inc_dec(module, op, ordering):
@@ -56,4 +71,63 @@ def configure() -> bool:
     return NON_ATOMIC_REFCOUNT
 
 
+#: packages compiled code cannot depend on (they alone import matplotlib): edits there keep the cache
+NOT_COMPILED = ("plots", "report")
+
+
+def source_hash(root: Path | None = None) -> str:
+    """SHA-256 (hex, 16 digits) over the relative paths and contents of the package's ``.py`` files.
+
+    ``root`` defaults to the installed axlewise package; files under :data:`NOT_COMPILED` are left out.
+    """
+    root = Path(__file__).resolve().parent if root is None else Path(root)
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        rel = f.relative_to(root)
+        if rel.parts[0] in NOT_COMPILED:
+            continue
+        h.update(str(rel).encode())
+        h.update(b"\0")
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def configure_cache() -> Path | None:
+    """Point numba's disk cache at the folder of this source version (see the module doc)."""
+    global CACHE_DIR
+    base = os.environ.get("AXLEWISE_CACHE_DIR") or os.environ.get("NUMBA_CACHE_DIR")
+    if not base:
+        xdg = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        base = str(Path(xdg) / "axlewise")
+    folder = Path(base) / f"numba-{source_hash()}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        os.utime(folder)  # most recently used first when pruning
+    except OSError:
+        return None  # not writable: numba's default cache next to the sources
+    os.environ["NUMBA_CACHE_DIR"] = str(folder)  # for numba if not imported yet, and children
+    import numba.core.config as nconfig
+
+    nconfig.CACHE_DIR = str(folder)
+    CACHE_DIR = folder
+    _prune(folder)
+    return folder
+
+
+def _prune(current: Path) -> None:
+    # drop old cache folders of other source versions (not touched for a day, beyond the newest)
+    try:
+        others = sorted(
+            (p for p in current.parent.glob("numba-*") if p != current and p.is_dir()),
+            key=lambda p: p.stat().st_mtime,
+            reverse=True,
+        )
+        for p in others[KEEP_CACHES - 1 :]:
+            if time.time() - p.stat().st_mtime > 86400:
+                shutil.rmtree(p, ignore_errors=True)
+    except OSError:
+        pass
+
+
+configure_cache()
 configure()
