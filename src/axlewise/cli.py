@@ -329,12 +329,13 @@ def allocate_cmd(
         strategy_names,
     )
     from .specs import load_vehicle
+    from .specs.sim import MU_MAX
     from .units import kmh_to_mps
 
     for opt, val, ok, rule in (
         ("--speed-kmh", speed_kmh, math.isfinite(speed_kmh) and 0.0 <= speed_kmh <= 250.0, "0..250 km/h"),
         ("--force-kn", force_kn, math.isfinite(force_kn) and abs(force_kn) <= 2000.0, "-2000..2000 kN"),
-        ("--mu", mu, math.isfinite(mu) and 0.0 < mu <= 2.0, "greater than 0 and at most 2"),
+        ("--mu", mu, math.isfinite(mu) and 0.0 < mu <= MU_MAX, f"greater than 0 and at most {MU_MAX:g}"),
         ("--lat-acc", lat_acc, math.isfinite(lat_acc) and abs(lat_acc) <= 15.0, "-15..15 m/s^2"),
     ):
         if not ok:

@@ -79,12 +79,13 @@ def run_comparison(
     from .road import load_route
     from .sim import simulate
     from .specs import load_vehicle
+    from .specs.sim import MU_MAX
 
     unknown = [s for s in strategies if s not in strategy_names()]
     if unknown:
         raise InputError(f"unknown strategy; valid names: {', '.join(strategy_names())}", source="option --strategy", value=unknown[0])
-    if not (0.0 < mu <= 1.5):
-        raise InputError("mu must be in (0, 1.5]", source="option --mu", value=mu)
+    if not (0.0 < mu <= MU_MAX):
+        raise InputError(f"mu must be in (0, {MU_MAX:g}]", source="option --mu", value=mu)
     veh_overrides = [o for o in (overrides or []) if not o.split("=", 1)[0].startswith(("sim.", "driver."))]
     load_vehicle(vehicle, veh_overrides)  # validate before anything runs
     rte = load_route(route)

@@ -22,6 +22,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..specs.loader import read_toml
+from ..specs.sim import MU_MAX
 
 BUILTIN_AXES = ("vehicle", "route", "strategy", "mu")
 _TOP_KEYS = ("name", "description", "repetitions", "set", "axes", "zip", "block")
@@ -413,8 +414,8 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
             mu = None
             if "mu" in full:
                 m_val, m_ax = full["mu"]
-                if isinstance(m_val, bool) or not isinstance(m_val, int | float) or not (0.0 < float(m_val) <= 1.5):
-                    raise InputError("mu must be a number in (0, 1.5]", source=source, location=f"{m_ax.section}.{m_ax.name}",
+                if isinstance(m_val, bool) or not isinstance(m_val, int | float) or not (0.0 < float(m_val) <= MU_MAX):
+                    raise InputError(f"mu must be a number in (0, {MU_MAX:g}]", source=source, location=f"{m_ax.section}.{m_ax.name}",
                                      line=m_ax.line, value=m_val)
                 mu = float(m_val)
             overrides = {k: v for k, (v, _) in full.items() if k not in BUILTIN_AXES}

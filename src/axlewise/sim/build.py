@@ -7,6 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..control.allocation.build import BRAKE_LOSS_A_W_PER_N2
 from ..road import Route, plan_speed
 from ..specs import DriverSpec, SimSpec, VehicleSpec
 
@@ -65,8 +66,6 @@ class ControlParams(NamedTuple):
     rolling_radius_m: np.ndarray
 
 
-#: the study's brake regulariser a_brk (§4.1.1: "on the order of 1e-5")
-BRAKE_LOSS_A_W_PER_N2 = 1e-5
 
 
 def build_route_arrays(route: Route, driver: DriverSpec, ds_m: float = 1.0) -> tuple[RouteArrays, float]:
@@ -114,7 +113,7 @@ def build_control_params(vehicle: VehicleSpec, driver: DriverSpec, sim: SimSpec,
         kp=float(driver.speed_kp_n_per_mps),
         ki=float(driver.speed_ki_n_per_m),
         speed_preview_s=float(driver.speed_preview_s),
-        preview_speed_min_mps=3.0,
+        preview_speed_min_mps=float(driver.preview_speed_min_mps),
         rolling_resistance_coefficient=crr,
         lateral_preview_s=float(driver.lateral_preview_s),
         wheelbase_m=float(bic["equivalent_wheelbase_m"]),
@@ -129,9 +128,9 @@ def build_control_params(vehicle: VehicleSpec, driver: DriverSpec, sim: SimSpec,
         brake_force_max_n=np.array([a.brake.force_max_n for a in vehicle.axles]),
         brake_time_constant_s=np.array([a.brake.time_constant_s for a in vehicle.axles]),
         brake_loss_a_w_per_n2=np.full(vehicle.n_axles, BRAKE_LOSS_A_W_PER_N2),
-        hold_force_n=0.3 * vehicle.mass_kg * sim.gravity_mps2,
-        stop_window_m=2.0,
-        stop_speed_mps=0.3,
+        hold_force_n=float(driver.hold_force_g * vehicle.mass_kg * sim.gravity_mps2),
+        stop_window_m=float(driver.stop_window_m),
+        stop_speed_mps=float(driver.stop_speed_mps),
         rollover_angle_rad=float(sim.rollover_angle_rad),
         stall_speed_mps=float(sim.stall_speed_mps),
         stall_time_s=float(sim.stall_time_s),

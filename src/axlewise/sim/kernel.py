@@ -13,6 +13,57 @@ import math
 import numpy as np
 from numba import njit
 
+from .._layout import (
+    L_DELTA,
+    L_DWELL_LEFT,
+    L_DWELLING,
+    L_E_BATT,
+    L_E_BATT_IN,
+    L_E_BATT_OUT,
+    L_E_CONV,
+    L_E_EM,
+    L_E_TRANS,
+    L_FALLOC,
+    L_FREQ,
+    L_FRES,
+    L_FSAT,
+    L_GRADE,
+    L_INTEGRAL,
+    L_KAPPA,
+    L_LAUNCHED,
+    L_N_REC,
+    L_NEXT_REC_S,
+    L_NEXT_REC_T,
+    L_P_BATT,
+    L_P_CONV,
+    L_P_EM,
+    L_P_TRANS,
+    L_SLOW_TIME,
+    L_SOC,
+    L_STATUS,
+    L_STEP,
+    L_STOP_CODE,
+    L_STOP_INDEX,
+    L_TIME,
+    L_UNMET,
+    L_VLIM,
+    L_VREF,
+    X_BRAKE,
+    X_BRAKE_CMD,
+    X_E_LOSS,
+    X_FORCE,
+    X_FORCE_CMD,
+    X_FY,
+    X_FZ,
+    X_HLIM,
+    X_LOSS,
+    X_MODE,
+    X_OVERSPEED,
+    X_SPEED,
+    X_TORQUE,
+    X_TORQUE_CMD,
+    X_TRANS,
+)
 from ..control.allocation.build import fill_problem
 from ..control.allocation.dispatch import allocate_builtin
 from ..control.allocation.problem import SUM_DELIVERED_N, SUM_UNMET_N
@@ -44,22 +95,6 @@ from ..vehicle.layout import (
     IN_GRADE,
     IN_MU,
     IN_STEER,
-    OUT_AX,
-    OUT_AY,
-    OUT_P_AERO,
-    OUT_P_BRAKE,
-    OUT_P_DRIVE,
-    OUT_P_ROLL_DAMPING,
-    OUT_P_ROLL_RES,
-    OUT_P_SLIP_X,
-    OUT_P_SLIP_Y,
-    S_E_AERO,
-    S_E_BRAKE,
-    S_E_DRIVE,
-    S_E_ROLL_DAMPING,
-    S_E_ROLL_RES,
-    S_E_SLIP_X,
-    S_E_SLIP_Y,
     S_EPSI,
     S_EY,
     S_ROLL,
@@ -68,75 +103,14 @@ from ..vehicle.layout import (
     S_VY,
     S_WHEEL0,
     S_YAW_RATE,
-    S_Z,
-    W_ALPHA,
-    W_FX,
     W_FY,
     W_FZ,
-    W_KAPPA,
-    W_P_ROLL_RES,
-    W_VX,
     in_brake,
     in_drive,
     out_wheel,
 )
-from ..vehicle.plant import mechanical_energy_njit, plant_step
-from . import columns as C
-
-# --------------------------------------------------------------------------- loop state
-L_TIME = 0
-L_STEP = 1
-L_NEXT_REC_T = 2
-L_NEXT_REC_S = 3
-L_INTEGRAL = 4
-L_SLOW_TIME = 5
-L_LAUNCHED = 6
-L_DWELL_LEFT = 7
-L_STOP_INDEX = 8
-L_FREQ = 9
-L_FSAT = 10
-L_FRES = 11
-L_DELTA = 12
-L_SOC = 13
-L_E_EM = 14
-L_E_TRANS = 15
-L_E_CONV = 16
-L_E_BATT = 17
-L_E_BATT_OUT = 18
-L_E_BATT_IN = 19
-L_STATUS = 20
-L_UNMET = 21
-L_FALLOC = 22
-L_VREF = 23
-L_STOP_CODE = 24
-L_N_REC = 25
-L_P_EM = 26
-L_P_TRANS = 27
-L_P_CONV = 28
-L_P_BATT = 29
-L_VLIM = 30
-L_KAPPA = 31
-L_GRADE = 32
-L_DWELLING = 33
-LOOP_SIZE = 34
-
-# per-axle actuator state
-X_TORQUE = 0
-X_TORQUE_CMD = 1
-X_MODE = 2
-X_BRAKE = 3
-X_BRAKE_CMD = 4
-X_FORCE = 5
-X_LOSS = 6
-X_TRANS = 7
-X_E_LOSS = 8
-X_OVERSPEED = 9
-X_FORCE_CMD = 10
-X_FZ = 11
-X_FY = 12
-X_HLIM = 13
-X_SPEED = 14
-AXLE_STATE_COLS = 15
+from ..vehicle.plant import plant_step
+from ._recorder import record_row
 
 # stop codes (names in sim.run.STOP_NAMES)
 STOP_NONE = 0
@@ -252,92 +226,6 @@ def _controller_commands(status, route, tables, ctrl, prob, aout, state, loop, a
 
 
 @njit(cache=True)
-def _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state):
-    """Write one recorder row (layout in :mod:`axlewise.sim.columns`)."""
-    r = rec[row]
-    r[C.C_TIME] = loop[L_TIME]
-    r[C.C_DIST] = state[S_S]
-    r[C.C_SPEED] = state[S_VX]
-    r[C.C_VY] = state[S_VY]
-    r[C.C_YAW_RATE] = state[S_YAW_RATE]
-    r[C.C_ROLL] = state[S_ROLL]
-    r[C.C_EY] = state[S_EY]
-    r[C.C_EPSI] = state[S_EPSI]
-    r[C.C_SWA] = loop[L_DELTA] * ctrl.steering_ratio
-    r[C.C_DELTA] = loop[L_DELTA]
-    r[C.C_VREF] = loop[L_VREF]
-    r[C.C_VLIM] = loop[L_VLIM]
-    r[C.C_KAPPA] = loop[L_KAPPA]
-    r[C.C_GRADE] = loop[L_GRADE]
-    r[C.C_ALT] = state[S_Z]
-    r[C.C_AX] = pout[OUT_AX]
-    r[C.C_AY] = pout[OUT_AY]
-    r[C.C_FREQ] = loop[L_FREQ]
-    r[C.C_FSAT] = loop[L_FSAT]
-    r[C.C_FRES] = loop[L_FRES]
-    r[C.C_FALLOC] = loop[L_FALLOC]
-    r[C.C_UNMET] = loop[L_UNMET]
-    r[C.C_STATUS] = loop[L_STATUS]
-    r[C.C_SOC] = loop[L_SOC]
-    r[C.C_P_DRIVE] = pout[OUT_P_DRIVE]
-    r[C.C_P_SLIP_X] = pout[OUT_P_SLIP_X]
-    r[C.C_P_SLIP_Y] = pout[OUT_P_SLIP_Y]
-    r[C.C_P_ROLL] = pout[OUT_P_ROLL_RES]
-    r[C.C_P_AERO] = pout[OUT_P_AERO]
-    r[C.C_P_BRAKE] = pout[OUT_P_BRAKE]
-    r[C.C_P_ROLL_DAMPING] = pout[OUT_P_ROLL_DAMPING]
-    r[C.C_P_EM] = loop[L_P_EM]
-    r[C.C_P_TRANS] = loop[L_P_TRANS]
-    r[C.C_P_CONV] = loop[L_P_CONV]
-    r[C.C_P_BATT] = loop[L_P_BATT]
-    r[C.C_E_DRIVE] = state[S_E_DRIVE]
-    r[C.C_E_SLIP_X] = state[S_E_SLIP_X]
-    r[C.C_E_SLIP_Y] = state[S_E_SLIP_Y]
-    r[C.C_E_ROLL] = state[S_E_ROLL_RES]
-    r[C.C_E_AERO] = state[S_E_AERO]
-    r[C.C_E_BRAKE] = state[S_E_BRAKE]
-    r[C.C_E_ROLL_DAMPING] = state[S_E_ROLL_DAMPING]
-    r[C.C_E_EM] = loop[L_E_EM]
-    r[C.C_E_TRANS] = loop[L_E_TRANS]
-    r[C.C_E_CONV] = loop[L_E_CONV]
-    r[C.C_E_BATT] = loop[L_E_BATT]
-    r[C.C_E_BATT_OUT] = loop[L_E_BATT_OUT]
-    r[C.C_E_BATT_IN] = loop[L_E_BATT_IN]
-    e_pot = p.mass_kg * p.gravity_mps2 * state[S_Z]
-    r[C.C_E_POT] = e_pot
-    r[C.C_E_KIN] = mechanical_energy_njit(state, p) - e_pot
-    n = p.n_axles
-    for i in range(n):
-        b = C.N_GLOBAL + i * C.N_AXLE_COLS
-        r[b + C.A_TORQUE] = axle_state[i, X_TORQUE] if axle_state[i, X_MODE] == STATE_ON else 0.0
-        r[b + C.A_SPEED] = axle_motor_speed_radps(tables, i, axle_state[i, X_SPEED])
-        r[b + C.A_FORCE] = axle_state[i, X_FORCE]
-        r[b + C.A_FORCE_CMD] = axle_state[i, X_FORCE_CMD]
-        r[b + C.A_LOSS] = axle_state[i, X_LOSS]
-        r[b + C.A_ON] = 1.0 if ((tables.driven[i] == 1) & (axle_state[i, X_MODE] == STATE_ON)) else 0.0
-        r[b + C.A_OVERSPEED] = axle_state[i, X_OVERSPEED]
-        r[b + C.A_TRANS] = axle_state[i, X_TRANS]
-        r[b + C.A_BRAKE] = axle_state[i, X_BRAKE]
-        r[b + C.A_FZ] = axle_state[i, X_FZ]
-        r[b + C.A_FY] = axle_state[i, X_FY]
-        r[b + C.A_HLIM] = axle_state[i, X_HLIM]
-        r[b + C.A_E_LOSS] = axle_state[i, X_E_LOSS]
-    nw = p.n_wheels
-    for w in range(nw):
-        b = C.N_GLOBAL + n * C.N_AXLE_COLS + w * C.N_WHEEL_COLS
-        r[b + C.WC_FX] = pout[out_wheel(W_FX, w, nw)]
-        vcx = pout[out_wheel(W_VX, w, nw)]
-        # the plant reports the rolling-resistance power P = -F_rr v (eq 2.2): recover F_rr
-        f_rr = -pout[out_wheel(W_P_ROLL_RES, w, nw)] / vcx if abs(vcx) > 1e-9 else 0.0
-        r[b + C.WC_FXG] = pout[out_wheel(W_FX, w, nw)] + f_rr
-        r[b + C.WC_FY] = pout[out_wheel(W_FY, w, nw)]
-        r[b + C.WC_FZ] = pout[out_wheel(W_FZ, w, nw)]
-        r[b + C.WC_KAPPA] = pout[out_wheel(W_KAPPA, w, nw)]
-        r[b + C.WC_ALPHA] = pout[out_wheel(W_ALPHA, w, nw)]
-        r[b + C.WC_OMEGA] = state[S_WHEEL0 + w]
-
-
-@njit(cache=True)
 def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
     """One plant step: actuators, power flow, battery, plant, stop conditions, recorder.
 
@@ -445,7 +333,7 @@ def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
     # ---- recorder (time and distance triggers, and the last state)
     row = int(loop[L_N_REC])
     if (code != STOP_NONE) | (loop[L_TIME] >= loop[L_NEXT_REC_T] - 1e-9) | (state[S_S] >= loop[L_NEXT_REC_S]):
-        _record(rec, row, p, tables, ctrl, state, pout, loop, axle_state)
+        record_row(rec, row, p, tables, ctrl, state, pout, loop, axle_state)
         loop[L_N_REC] = row + 1
         while loop[L_NEXT_REC_T] <= loop[L_TIME] + 1e-9:
             loop[L_NEXT_REC_T] += ctrl.record_dt_s

@@ -11,14 +11,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..results import SimulationResult
-from ..road import Route, load_route
-from ..specs import DriverSpec, SimSpec, VehicleSpec, load_vehicle
-from ..specs.loader import apply_overrides, normalise_overrides, validation_to_input_error
-from ..vehicle.layout import S_VX, S_YAW_RATE
-from . import columns as C
-from .build import build_control_params, build_route_arrays
-from .kernel import (
+from .._layout import (
     AXLE_STATE_COLS,
     L_DELTA,
     L_N_REC,
@@ -27,12 +20,21 @@ from .kernel import (
     L_SOC,
     L_STOP_CODE,
     LOOP_SIZE,
-    STOP_FLUSH,
-    STOP_NONE,
     X_FZ,
-    run_loop,
-    run_loop_plugin,
 )
+from ..results import SimulationResult
+from ..road import Route, load_route
+from ..specs import DriverSpec, SimSpec, VehicleSpec, load_vehicle
+from ..specs.loader import (
+    apply_overrides,
+    normalise_overrides,
+    override_vehicle,
+    validation_to_input_error,
+)
+from ..vehicle.layout import S_VX, S_YAW_RATE
+from . import columns as C
+from .build import build_control_params, build_route_arrays
+from .kernel import STOP_FLUSH, STOP_NONE, run_loop, run_loop_plugin
 
 STOP_NAMES = {1: "distance", 2: "rollover", 3: "stall", 4: "time", 5: "numerical", 0: "interrupted"}
 CHUNK_S = 60.0  # simulated seconds per compiled call (progress and Ctrl-C in between)
@@ -177,7 +179,7 @@ def simulate(
     def flush() -> None:
         k = int(loop[L_N_REC])
         if k:
-            parts.append(C.compact(rec[:k], n))
+            parts.append(C.compact(rec[:k], n, simspec.record_precision))
             loop[L_N_REC] = 0.0
 
     # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
@@ -248,16 +250,8 @@ def compile_kernel() -> float:
 
 
 def load_vehicle_from_spec(spec: VehicleSpec, overrides: Mapping[str, Any]) -> VehicleSpec:
-    """Apply overrides to an in-memory spec (re-validated)."""
-    if not overrides:
-        return spec
-    from pydantic import ValidationError
-
-    data = apply_overrides(spec.model_dump(), dict(overrides), VehicleSpec, "vehicle")
-    try:
-        return VehicleSpec.model_validate(data)
-    except ValidationError as exc:
-        raise validation_to_input_error(exc, VehicleSpec, "--set", None) from None
+    """Apply overrides to an in-memory spec (re-validated; same rules as a preset by name)."""
+    return override_vehicle(spec, overrides)
 
 
 def _versions() -> dict[str, str]:

@@ -348,21 +348,36 @@ def load_vehicle(name_or_path: str | Path, overrides: Mapping[str, Any] | Iterab
     data = _resolve_vehicle_refs(data, path.parent, path)
     ov = normalise_overrides(overrides)
     if ov:
-        data = apply_overrides(data, ov, VehicleSpec, "vehicle")
-        touched_loads = any("static_load_kg" in k for k in ov)
-        mass_key = next((k for k in ov if k in ("mass_kg", "vehicle.mass_kg")), None)
-        if mass_key and not touched_loads and isinstance(data.get("axles"), list):
-            old = sum(float(a.get("static_load_kg", 0.0)) for a in data["axles"] if isinstance(a, dict))
-            new = ov[mass_key]
-            if old > 0 and isinstance(new, int | float) and new > 0:
-                for a in data["axles"]:
-                    a["static_load_kg"] = float(a["static_load_kg"]) * new / old
+        data = _apply_vehicle_overrides(data, ov)
         data = _resolve_vehicle_refs(data, path.parent, path)
         source: str | Path = f"{path} with overrides"
         lines = {}
     else:
         source = path
     return _validate(VehicleSpec, data, source, lines)
+
+
+def override_vehicle(spec: VehicleSpec, overrides: Mapping[str, Any] | Iterable[str] | None) -> VehicleSpec:
+    """A validated copy of an in-memory vehicle spec with overrides, the same rules as :func:`load_vehicle`."""
+    ov = normalise_overrides(overrides)
+    if not ov:
+        return spec
+    return _validate(VehicleSpec, _apply_vehicle_overrides(spec.model_dump(), ov), "--set", {})
+
+
+def _apply_vehicle_overrides(data: dict, ov: dict[str, Any]) -> dict:
+    # overriding mass_kg without touching any static_load_kg scales the static axle loads in
+    # proportion, so the CoG stays where it was (one rule for presets, files and specs)
+    data = apply_overrides(data, ov, VehicleSpec, "vehicle")
+    touched_loads = any("static_load_kg" in k for k in ov)
+    mass_key = next((k for k in ov if k in ("mass_kg", "vehicle.mass_kg")), None)
+    if mass_key and not touched_loads and isinstance(data.get("axles"), list):
+        old = sum(float(a.get("static_load_kg", 0.0)) for a in data["axles"] if isinstance(a, dict))
+        new = ov[mass_key]
+        if old > 0 and isinstance(new, int | float) and new > 0:
+            for a in data["axles"]:
+                a["static_load_kg"] = float(a["static_load_kg"]) * new / old
+    return data
 
 
 def normalise_overrides(overrides: Mapping[str, Any] | Iterable[str] | None) -> dict[str, Any]:

@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from .base import Spec
+
+#: highest road friction coefficient accepted anywhere (options, specs, experiment files,
+#: allocation problems): dry asphalt peaks near 1.0-1.2 for truck tyres, so 1.5 leaves room
+MU_MAX = 1.5
 
 
 class DriverSpec(Spec):
@@ -27,12 +33,24 @@ class DriverSpec(Spec):
     acceleration_max_mps2: float = Field(default=0.6, gt=0, le=5, description="speed planning, forward pass")
     deceleration_max_mps2: float = Field(default=0.8, gt=0, le=8, description="speed planning, backward pass")
     launch_speed_mps: float = Field(default=0.0, ge=0, le=40, description="initial speed [m/s]")
+    preview_speed_min_mps: float = Field(
+        default=3.0, ge=0, le=30, description="speed preview distance uses at least this speed [m/s]"
+    )
+    stop_window_m: float = Field(
+        default=2.0, gt=0, le=50, description="a route stop counts as reached this far before it [m]"
+    )
+    stop_speed_mps: float = Field(
+        default=0.3, gt=0, le=3, description="below this speed at a route stop the dwell starts [m/s]"
+    )
+    hold_force_g: float = Field(
+        default=0.3, ge=0, le=1.5, description="brake request while standing at a stop, as a multiple of m g [-]"
+    )
 
 
 class SimSpec(Spec):
     """Integration, recording and stop-condition settings, and the environment."""
 
-    mu: float = Field(default=0.8, gt=0, le=1.5, description="road friction coefficient [-]")
+    mu: float = Field(default=0.8, gt=0, le=MU_MAX, description="road friction coefficient [-]")
     plant_dt_s: float = Field(default=0.002, gt=0, le=0.01, description="fixed plant step [s]")
     controller_rate_hz: float = Field(default=100.0, gt=0, le=2000)
     record_rate_hz: float = Field(default=10.0, gt=0, le=1000)
@@ -43,6 +61,11 @@ class SimSpec(Spec):
     stall_speed_mps: float = Field(default=0.8, ge=0, description="study §3.3.6")
     stall_time_s: float = Field(default=4.0, gt=0, description="study §3.3.6")
     time_max_s: float = Field(default=7200.0, gt=0)
+    record_precision: Literal["mixed", "float64"] = Field(
+        default="mixed",
+        description="result columns: running integrals, time, distance and SoC in float64 and the "
+        "rest in float32 ('mixed', half the memory), or all float64",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> SimSpec:

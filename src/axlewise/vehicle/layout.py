@@ -34,118 +34,72 @@ from __future__ import annotations
 
 from numba import njit
 
-# --------------------------------------------------------------------------- state
-S_S = 0
-S_EY = 1
-S_EPSI = 2
-S_VX = 3
-S_VY = 4
-S_YAW_RATE = 5
-S_ROLL = 6
-S_ROLL_RATE = 7
-S_Z = 8
-S_AX = 9
-S_AY = 10
-S_YAW_ACC = 11
-S_E_DRIVE = 12
-S_E_BRAKE = 13
-S_E_SLIP_X = 14
-S_E_SLIP_Y = 15
-S_E_ROLL_RES = 16
-S_E_AERO = 17
-S_E_ROLL_DAMPING = 18
-S_E_GRADE = 19
-S_WHEEL0 = 20
-
-STATE_NAMES = (
-    "distance_m",
-    "lateral_deviation_m",
-    "heading_error_rad",
-    "vx_mps",
-    "vy_mps",
-    "yaw_rate_radps",
-    "roll_rad",
-    "roll_rate_radps",
-    "altitude_m",
-    "ax_mps2",
-    "ay_mps2",
-    "yaw_acceleration_radps2",
-    "drive_energy_j",
-    "brake_loss_energy_j",
-    "slip_x_loss_energy_j",
-    "slip_y_loss_energy_j",
-    "rolling_resistance_loss_energy_j",
-    "aero_loss_energy_j",
-    "roll_damping_loss_energy_j",
-    "grade_work_j",
+# the index constants are generated from the declarations in axlewise.signals (one table)
+from .. import signals as _sig
+from .._layout import (  # noqa: F401  (re-exported: the plant's layout)
+    IN_AXLE0,
+    IN_CURVATURE,
+    IN_GRADE,
+    IN_MU,
+    IN_STEER,
+    N_WHEEL_FIELDS,
+    OUT_AX,
+    OUT_AY,
+    OUT_F_AERO,
+    OUT_P_AERO,
+    OUT_P_BRAKE,
+    OUT_P_DRIVE,
+    OUT_P_GRADE,
+    OUT_P_ROLL_DAMPING,
+    OUT_P_ROLL_RES,
+    OUT_P_SLIP_X,
+    OUT_P_SLIP_Y,
+    OUT_S_DOT,
+    OUT_WHEEL0,
+    S_AX,
+    S_AY,
+    S_E_AERO,
+    S_E_BRAKE,
+    S_E_DRIVE,
+    S_E_GRADE,
+    S_E_ROLL_DAMPING,
+    S_E_ROLL_RES,
+    S_E_SLIP_X,
+    S_E_SLIP_Y,
+    S_EPSI,
+    S_EY,
+    S_ROLL,
+    S_ROLL_RATE,
+    S_S,
+    S_VX,
+    S_VY,
+    S_WHEEL0,
+    S_YAW_ACC,
+    S_YAW_RATE,
+    S_Z,
+    W_ALPHA,
+    W_COS_DELTA,
+    W_F_RR,
+    W_FX,
+    W_FY,
+    W_FZ,
+    W_KAPPA,
+    W_OMEGA,
+    W_OMEGA0,
+    W_P_BRAKE,
+    W_P_DRIVE,
+    W_P_ROLL_RES,
+    W_P_SLIP_X,
+    W_P_SLIP_Y,
+    W_SIN_DELTA,
+    W_T_BRAKE,
+    W_T_DRIVE,
+    W_VX,
 )
 
-# --------------------------------------------------------------------------- inputs
-IN_STEER = 0
-IN_CURVATURE = 1
-IN_GRADE = 2
-IN_MU = 3
-IN_AXLE0 = 4
-
-# --------------------------------------------------------------------------- outputs
-OUT_P_DRIVE = 0
-OUT_P_BRAKE = 1
-OUT_P_SLIP_X = 2
-OUT_P_SLIP_Y = 3
-OUT_P_ROLL_RES = 4
-OUT_P_AERO = 5
-OUT_P_ROLL_DAMPING = 6
-OUT_P_GRADE = 7
-OUT_AX = 8
-OUT_AY = 9
-OUT_S_DOT = 10
-OUT_F_AERO = 11
-OUT_WHEEL0 = 12
-
-GLOBAL_OUTPUT_NAMES = (
-    "drive_power_w",
-    "brake_loss_power_w",
-    "slip_x_loss_power_w",
-    "slip_y_loss_power_w",
-    "rolling_resistance_loss_power_w",
-    "aero_loss_power_w",
-    "roll_damping_loss_power_w",
-    "grade_power_w",
-    "ax_mps2",
-    "ay_mps2",
-    "distance_rate_mps",
-    "aero_force_n",
-)
-
-# per-wheel fields
-W_FX = 0
-W_FY = 1
-W_FZ = 2
-W_KAPPA = 3
-W_ALPHA = 4
-W_P_SLIP_X = 5
-W_P_SLIP_Y = 6
-W_P_ROLL_RES = 7
-W_P_BRAKE = 8
-W_P_DRIVE = 9
-W_VX = 10
-W_OMEGA = 11
-N_WHEEL_FIELDS = 12
-
-WHEEL_FIELD_NAMES = (
-    "fx_n",
-    "fy_n",
-    "fz_n",
-    "slip_ratio",
-    "slip_angle_rad",
-    "slip_x_loss_power_w",
-    "slip_y_loss_power_w",
-    "rolling_resistance_loss_power_w",
-    "brake_loss_power_w",
-    "drive_power_w",
-    "vx_mps",
-    "spin_speed_radps",
-)
+STATE_NAMES = tuple(s.name for s in _sig.PLANT_STATE.signals)
+GLOBAL_OUTPUT_NAMES = tuple(s.name for s in _sig.PLANT_OUTPUT.signals)
+WHEEL_FIELD_NAMES = tuple(s.name for s in _sig.PLANT_OUTPUT_WHEEL.signals)
 
 
 @njit(cache=True)

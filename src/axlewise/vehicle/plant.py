@@ -69,16 +69,22 @@ from .layout import (
     S_YAW_RATE,
     S_Z,
     W_ALPHA,
+    W_COS_DELTA,
+    W_F_RR,
     W_FX,
     W_FY,
     W_FZ,
     W_KAPPA,
     W_OMEGA,
+    W_OMEGA0,
     W_P_BRAKE,
     W_P_DRIVE,
     W_P_ROLL_RES,
     W_P_SLIP_X,
     W_P_SLIP_Y,
+    W_SIN_DELTA,
+    W_T_BRAKE,
+    W_T_DRIVE,
     W_VX,
     state_size,
 )
@@ -262,7 +268,7 @@ def plant_step(state, inputs, p, dt, out):
                 tb = -t_brake
             fx_eff = fx + kw * (om_new - om)
             state[S_WHEEL0 + w] = om_new
-            out[OUT_WHEEL0 + W_VX * nw + w] = om  # start speed, read back below
+            out[OUT_WHEEL0 + W_OMEGA0 * nw + w] = om
             # rolling resistance, C_rr Fz opposing the wheel's motion (eq 2.2)
             vr = vcx
             if vr > ROLLING_RESISTANCE_LOW_SPEED_MPS:
@@ -282,12 +288,12 @@ def plant_step(state, inputs, p, dt, out):
             out[OUT_WHEEL0 + W_KAPPA * nw + w] = kappa
             out[OUT_WHEEL0 + W_ALPHA * nw + w] = alpha
             out[OUT_WHEEL0 + W_OMEGA * nw + w] = om_new
-            # stash what the power terms need; they use the step-mid kinematics below
-            out[OUT_WHEEL0 + W_P_ROLL_RES * nw + w] = f_rr
-            out[OUT_WHEEL0 + W_P_BRAKE * nw + w] = tb
-            out[OUT_WHEEL0 + W_P_DRIVE * nw + w] = t_drive
-            out[OUT_WHEEL0 + W_P_SLIP_X * nw + w] = cd
-            out[OUT_WHEEL0 + W_P_SLIP_Y * nw + w] = sd
+            # what the power terms need (they use the step-mid kinematics below)
+            out[OUT_WHEEL0 + W_F_RR * nw + w] = f_rr
+            out[OUT_WHEEL0 + W_T_BRAKE * nw + w] = tb
+            out[OUT_WHEEL0 + W_T_DRIVE * nw + w] = t_drive
+            out[OUT_WHEEL0 + W_COS_DELTA * nw + w] = cd
+            out[OUT_WHEEL0 + W_SIN_DELTA * nw + w] = sd
 
     # ---- body: drag, grade (along the road tangent, at -e_psi in the body frame)
     fx_b -= f_aero
@@ -356,20 +362,20 @@ def plant_step(state, inputs, p, dt, out):
         for side in range(2):
             w = 2 * i + side
             y = 0.5 * t if side == 0 else -0.5 * t
-            cd = out[OUT_WHEEL0 + W_P_SLIP_X * nw + w]
-            sd = out[OUT_WHEEL0 + W_P_SLIP_Y * nw + w]
+            cd = out[OUT_WHEEL0 + W_COS_DELTA * nw + w]
+            sd = out[OUT_WHEEL0 + W_SIN_DELTA * nw + w]
             vwx = vxm - rm * y
             vwy = vym + rm * a_i
             vcx = vwx * cd + vwy * sd
             vcy = -vwx * sd + vwy * cd
             om_new = out[OUT_WHEEL0 + W_OMEGA * nw + w]
             fx_eff = out[OUT_WHEEL0 + W_FX * nw + w]
-            tb = out[OUT_WHEEL0 + W_P_BRAKE * nw + w]
-            td = out[OUT_WHEEL0 + W_P_DRIVE * nw + w]
-            omm = 0.5 * (out[OUT_WHEEL0 + W_VX * nw + w] + om_new)
+            tb = out[OUT_WHEEL0 + W_T_BRAKE * nw + w]
+            td = out[OUT_WHEEL0 + W_T_DRIVE * nw + w]
+            omm = 0.5 * (out[OUT_WHEEL0 + W_OMEGA0 * nw + w] + om_new)
             psx = fx_eff * (rr * omm - vcx)  # eq 2.1 per wheel end
             psy = -out[OUT_WHEEL0 + W_FY * nw + w] * vcy
-            prr = -out[OUT_WHEEL0 + W_P_ROLL_RES * nw + w] * vcx  # eq 2.2
+            prr = -out[OUT_WHEEL0 + W_F_RR * nw + w] * vcx  # eq 2.2
             pbr = tb * omm  # eq 2.6
             pdr = td * omm
             out[OUT_WHEEL0 + W_P_SLIP_X * nw + w] = psx

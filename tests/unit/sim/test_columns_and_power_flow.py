@@ -18,7 +18,8 @@ def test_column_names_unique_and_complete():
 
 def test_recorded_battery_power_matches_powertrain_power_flow():
     veh = aw.load_vehicle("rigid-4x4")
-    r = aw.simulate(veh, "circle-200m", "ilplm", mu=0.4)
+    # every column in float64: the comparison is against the kernel's own arithmetic
+    r = aw.simulate(veh, "circle-200m", "ilplm", mu=0.4, overrides={"sim.record_precision": "float64"})
     tables = build_drive_tables(veh)
     df = r.to_pandas().iloc[5:]
     for _, row in df.iloc[::25].iterrows():

@@ -18,6 +18,7 @@ from numba import njit
 
 from ...errors import InputError
 from ...specs import GRAVITY_MPS2, VehicleSpec
+from ...specs.sim import MU_MAX
 from .problem import AllocationProblem, make_params
 
 try:  # the powertrain package is written in parallel; fill_problem needs it only when called
@@ -130,8 +131,8 @@ def build_problem(
     v = _per_axle(axle_speed_mps, n, "axle_speed_mps", minimum=0.0)
     fz = _per_axle(axle_fz_n, n, "axle_fz_n", minimum=0.0)
     fy = _per_axle(axle_fy_n, n, "axle_fy_n")
-    if not (isinstance(mu, int | float) and math.isfinite(mu) and 0.0 < mu <= 2.0):
-        raise InputError("friction coefficient must be in (0, 2]", location="mu", value=mu)
+    if not (isinstance(mu, int | float) and math.isfinite(mu) and 0.0 < mu <= MU_MAX):
+        raise InputError(f"friction coefficient must be in (0, {MU_MAX:g}]", location="mu", value=mu)
     if not (math.isfinite(brake_loss_a_w_per_n2) and brake_loss_a_w_per_n2 >= 0.0):
         raise InputError("must be >= 0 W/N^2", location="brake_loss_a_w_per_n2", value=brake_loss_a_w_per_n2)
     cols = {k: np.zeros(n) for k in ("fmin", "fmax", "a", "b", "c", "off")}
