@@ -78,7 +78,7 @@ def run_comparison(
     from .control.allocation import strategy_names
     from .road import load_route
     from .sim import simulate
-    from .specs import load_vehicle
+    from .sim.run import resolve_specs
     from .specs.sim import MU_MAX
 
     unknown = [s for s in strategies if s not in strategy_names()]
@@ -86,8 +86,7 @@ def run_comparison(
         raise InputError(f"unknown strategy; valid names: {', '.join(strategy_names())}", source="option --strategy", value=unknown[0])
     if not (0.0 < mu <= MU_MAX):
         raise InputError(f"mu must be in (0, {MU_MAX:g}]", source="option --mu", value=mu)
-    veh_overrides = [o for o in (overrides or []) if not o.split("=", 1)[0].startswith(("sim.", "driver."))]
-    load_vehicle(vehicle, veh_overrides)  # validate before anything runs
+    resolve_specs(vehicle, overrides, mu=mu)  # vehicle, sim.* and driver.* checked before anything runs
     rte = load_route(route)
     out = Path(out_dir) if out_dir is not None else None
     comp = Comparison()

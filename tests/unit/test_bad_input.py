@@ -127,6 +127,22 @@ def test_sim_mu_out_of_range():
     _expect(lambda: aw.specs.load_sim(["mu=0"]), "'mu'", "greater than 0")
 
 
+def test_plant_step_not_dividing_the_controller_period():
+    _expect(lambda: aw.specs.load_sim(["plant_dt_s=0.004"]), "'sim'|plant", "whole number of plant steps", "0.004", "2.5")
+
+
+def test_run_checks_sim_overrides_before_anything_runs(tmp_path, capsys, monkeypatch):
+    import axlewise.sim as sim
+
+    # nothing may compile or simulate before the bad value is reported
+    monkeypatch.setattr(sim, "compile_kernel", lambda: pytest.fail("compiled before validating"))
+    monkeypatch.setattr(sim, "simulate", lambda *a, **k: pytest.fail("simulated before validating"))
+    code = main(["run", "--set", "sim.plant_dt_s=0.004", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and "whole number of plant steps" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+
+
 # ---------------------------------------------------------------- route files
 def _csv(tmp_path, text):
     p = tmp_path / "road.csv"

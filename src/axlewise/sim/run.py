@@ -63,6 +63,35 @@ def _spec(model, data: dict, name: str):
         raise validation_to_input_error(exc, model, "--set", None, prefix=name) from None
 
 
+def resolve_specs(
+    vehicle: str | Path | VehicleSpec,
+    overrides: Mapping[str, Any] | Iterable[str] | None = None,
+    *,
+    mu: float | None = None,
+    sim: SimSpec | None = None,
+    driver: DriverSpec | None = None,
+) -> tuple[VehicleSpec, SimSpec, DriverSpec]:
+    """The validated vehicle, simulation and driver specs of a run (what :func:`simulate` uses).
+
+    ``overrides`` as for :func:`simulate`; a bad value raises ``InputError`` naming the field,
+    so callers can check a whole batch before anything runs.
+    """
+    ov_veh, ov_sim, ov_drv = _split_overrides(normalise_overrides(overrides))
+    if mu is not None:
+        ov_sim["mu"] = mu
+    if isinstance(vehicle, VehicleSpec):
+        veh = load_vehicle_from_spec(vehicle, ov_veh)
+    else:
+        veh = load_vehicle(vehicle, ov_veh)
+    base_sim = (sim or SimSpec()).model_dump()
+    base_sim.update(ov_sim)
+    simspec = _spec(SimSpec, base_sim, "sim")
+    base_drv = (driver or DriverSpec()).model_dump()
+    base_drv.update(ov_drv)
+    drvspec = _spec(DriverSpec, base_drv, "driver")
+    return veh, simspec, drvspec
+
+
 def simulate(
     vehicle: str | Path | VehicleSpec = "rigid-4x4",
     route: str | Path | Route = "r1758",
@@ -113,20 +142,8 @@ def simulate(
 
     ov = normalise_overrides(overrides)
     ov.update(kw_overrides)
-    ov_veh, ov_sim, ov_drv = _split_overrides(ov)
-    if mu is not None:
-        ov_sim["mu"] = mu
-    if isinstance(vehicle, VehicleSpec):
-        veh = load_vehicle_from_spec(vehicle, ov_veh)
-    else:
-        veh = load_vehicle(vehicle, ov_veh)
+    veh, simspec, drvspec = resolve_specs(vehicle, ov, mu=mu, sim=sim, driver=driver)
     rte = route if isinstance(route, Route) else load_route(route)
-    base_sim = (sim or SimSpec()).model_dump()
-    base_sim.update(ov_sim)
-    simspec = _spec(SimSpec, base_sim, "sim")
-    base_drv = (driver or DriverSpec()).model_dump()
-    base_drv.update(ov_drv)
-    drvspec = _spec(DriverSpec, base_drv, "driver")
     fn = get_strategy(strategy)
 
     t_build = time.perf_counter()

@@ -74,4 +74,11 @@ class SimSpec(Spec):
                 f"controller_rate_hz {self.controller_rate_hz:g} is faster than the plant step "
                 f"{self.plant_dt_s:g} s allows (at most {1 / self.plant_dt_s:g} Hz)"
             )
+        ratio = 1.0 / (self.controller_rate_hz * self.plant_dt_s)
+        if abs(ratio - round(ratio)) > 1e-6 * ratio:
+            raise ValueError(
+                f"the controller period 1/{self.controller_rate_hz:g} Hz must be a whole number of plant "
+                f"steps of {self.plant_dt_s:g} s (it is {ratio:.4g}); e.g. plant_dt_s = "
+                f"{1.0 / (self.controller_rate_hz * max(1, round(ratio))):g}"
+            )
         return self
