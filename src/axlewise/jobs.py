@@ -147,15 +147,18 @@ def run_comparison(
     return comp
 
 
-def write_figures(comp: Comparison, out: Path, friction_circle_at_m: float | None = None) -> list[Path]:
+def write_figures(
+    comp: Comparison, out: Path, friction_circle_at_m: float | None = None
+) -> list[Path]:
     """All figure types of the study's chapters 5-6 for the comparison, plus ``report.html``."""
-    from . import metrics
     from .plots import results as rp
     from .report import write_report
 
-    res = list(comp.results.values())
-    if not res:
+    if not comp.results:
         return []
+    # one view per run: columns, indices and percentile curves are computed once and shared
+    res = rp.prepare(list(comp.results.values()))
+    data = dict(zip(comp.results, res, strict=True))
     first = res[0]
     which = "study"
     fig_dir = out / "figures"
@@ -165,35 +168,103 @@ def write_figures(comp: Comparison, out: Path, friction_circle_at_m: float | Non
         figs.append((caption, rp.save(fig, fig_dir / f"{name}.png")))
 
     add("Distance vs time (study Fig 5.1/5.2)", "distance_time", rp.distance_time(res))
-    add("Limited force request vs driving resistance (Fig 5.3/5.4)", "force_request", rp.force_request(res))
+    add(
+        "Limited force request vs driving resistance (Fig 5.3/5.4)",
+        "force_request",
+        rp.force_request(res),
+    )
     add("Yaw rate and steering-wheel angle (Fig 5.5/5.6)", "yaw_rate_swa", rp.yaw_rate_and_swa(res))
-    add("Lateral deviation from the reference line (Fig 5.13)", "lateral_deviation", rp.lateral_deviation(res))
+    add(
+        "Lateral deviation from the reference line (Fig 5.13)",
+        "lateral_deviation",
+        rp.lateral_deviation(res),
+    )
     if friction_circle_at_m is None:
         # where the first strategy has its least lateral margin (away from launch and U-turn)
-        idx = metrics.stability_indices(first)[which]
+        idx = first.indices()[which]
         d = first.column("distance_m")
         ok = np.isfinite(idx) & (d > 200.0)
         friction_circle_at_m = float(d[ok][np.argmin(idx[ok])]) if ok.any() else float(d[-1] / 2)
-    for s, r in comp.results.items():
-        add(f"Friction circles at {friction_circle_at_m:.0f} m, {s} (Fig 5.7-5.12)", f"friction_circles_{_slug(s)}", rp.friction_circles(r, friction_circle_at_m))
-    for s, r in comp.results.items():
-        add(f"Lateral forces and limits per wheel, {s} (Fig 5.16/5.19)", f"lateral_forces_{_slug(s)}", rp.lateral_forces(r))
-    add("Lateral margin index over distance (Fig 5.17/5.20)", "indices", rp.indices_vs_distance(res, which))
-    add("Percent of samples vs index, time-weighted (Fig 5.18/5.21)", "percentile", rp.percentile_curves(res, which))
-    add("Percent of samples vs index, zoomed to 25 % (Fig A.2/A.4)", "percentile_zoom", rp.percentile_curves(res, which, zoom_percent=25.0))
-    add("Percent of samples vs the weakest axle's index (our variant)", "percentile_min_axle", rp.percentile_curves(res, "min_axle"))
+    for s, r in data.items():
+        add(
+            f"Friction circles at {friction_circle_at_m:.0f} m, {s} (Fig 5.7-5.12)",
+            f"friction_circles_{_slug(s)}",
+            rp.friction_circles(r, friction_circle_at_m),
+        )
+    for s, r in data.items():
+        add(
+            f"Lateral forces and limits per wheel, {s} (Fig 5.16/5.19)",
+            f"lateral_forces_{_slug(s)}",
+            rp.lateral_forces(r),
+        )
+    add(
+        "Lateral margin index over distance (Fig 5.17/5.20)",
+        "indices",
+        rp.indices_vs_distance(res, which),
+    )
+    add(
+        "Percent of samples vs index, time-weighted (Fig 5.18/5.21)",
+        "percentile",
+        rp.percentile_curves(res, which),
+    )
+    add(
+        "Percent of samples vs index, zoomed to 25 % (Fig A.2/A.4)",
+        "percentile_zoom",
+        rp.percentile_curves(res, which, zoom_percent=25.0),
+    )
+    add(
+        "Percent of samples vs the weakest axle's index (our variant)",
+        "percentile_min_axle",
+        rp.percentile_curves(res, "min_axle"),
+    )
     add("Energy per loss category (Fig 5.22/5.23)", "energy", rp.energy_bars(res))
     add("Machine losses per axle: switching (Fig 5.24/5.25)", "axle_losses", rp.axle_losses(res))
     rows = comp.summary[comp.summary["strategy"].isin(list(comp.results))].to_dict("records")
     md = first.metadata
-    add("Energy vs safety trade-off: P20 of the index vs normalised energy (Fig 6.1/6.2)", "tradeoff",
-        rp.tradeoff(rows, which, 20, title=f"trade-off ({md['vehicle']}, mu = {md['mu']:g}, {md['route']})"))
-    add("Energy vs safety trade-off with the weakest axle's index (our variant)", "tradeoff_min_axle",
-        rp.tradeoff(rows, "min_axle", 20, title=f"trade-off, min-axle index ({md['vehicle']}, mu = {md['mu']:g}, {md['route']})"))
-    cols = [c for c in ("strategy", "stop_reason", "time_s", "distance_m", "normalised_energy", "index_study_twa", "index_study_p20",
-                        "index_min_axle_p20", "energy_battery_kwh", "energy_em_kwh", "energy_transmission_kwh", "energy_slip_long_kwh",
-                        "energy_slip_lat_kwh", "energy_rolling_kwh", "energy_brake_kwh", "energy_aero_kwh", "energy_conversion_kwh",
-                        "switch_count", "lateral_deviation_max_m", "closure_error", "real_time_factor") if c in comp.summary.columns]
+    add(
+        "Energy vs safety trade-off: P20 of the index vs normalised energy (Fig 6.1/6.2)",
+        "tradeoff",
+        rp.tradeoff(
+            rows, which, 20, title=f"trade-off ({md['vehicle']}, mu = {md['mu']:g}, {md['route']})"
+        ),
+    )
+    add(
+        "Energy vs safety trade-off with the weakest axle's index (our variant)",
+        "tradeoff_min_axle",
+        rp.tradeoff(
+            rows,
+            "min_axle",
+            20,
+            title=f"trade-off, min-axle index ({md['vehicle']}, mu = {md['mu']:g}, {md['route']})",
+        ),
+    )
+    cols = [
+        c
+        for c in (
+            "strategy",
+            "stop_reason",
+            "time_s",
+            "distance_m",
+            "normalised_energy",
+            "index_study_twa",
+            "index_study_p20",
+            "index_min_axle_p20",
+            "energy_battery_kwh",
+            "energy_em_kwh",
+            "energy_transmission_kwh",
+            "energy_slip_long_kwh",
+            "energy_slip_lat_kwh",
+            "energy_rolling_kwh",
+            "energy_brake_kwh",
+            "energy_aero_kwh",
+            "energy_conversion_kwh",
+            "switch_count",
+            "lateral_deviation_max_m",
+            "closure_error",
+            "real_time_factor",
+        )
+        if c in comp.summary.columns
+    ]
     notes = [
         f"{md['vehicle']} on {md['route']} at mu = {md['mu']:g}; strategies: {', '.join(comp.results)}.",
         "Index (study): min(Index 1, Index 2) for two axles (eq 5.13), min(Index 1, Index 2 + Index 3) for three (eq 5.26); "
@@ -202,7 +273,13 @@ def write_figures(comp: Comparison, out: Path, friction_circle_at_m: float | Non
     ]
     if comp.failures:
         notes.append("Failed runs: " + "; ".join(f"{k}: {v}" for k, v in comp.failures.items()))
-    rep = write_report(out / "report.html", f"axlewise: {md['vehicle']} on {md['route']}, mu {md['mu']:g}", comp.summary[cols], figs, notes)
+    rep = write_report(
+        out / "report.html",
+        f"axlewise: {md['vehicle']} on {md['route']}, mu {md['mu']:g}",
+        comp.summary[cols],
+        figs,
+        notes,
+    )
     return [p for _, p in figs] + [rep]
 
 

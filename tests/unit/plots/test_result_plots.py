@@ -1,4 +1,4 @@
-"""Result figures draw what they claim, from a small synthetic result."""
+"""Result figures draw what they claim, from small (and one long) synthetic results."""
 
 from __future__ import annotations
 
@@ -6,12 +6,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from axlewise import metrics
+from axlewise.jobs import Comparison, write_figures
 from axlewise.plots import results as rp
 from axlewise.results import SimulationResult
 
 
-def _result(strategy: str, scale: float = 1.0) -> SimulationResult:
-    n = 200
+def _result(strategy: str, scale: float = 1.0, n: int = 200) -> SimulationResult:
     t = np.linspace(0, 100, n)
     d = {
         "time_s": t,
@@ -30,9 +31,29 @@ def _result(strategy: str, scale: float = 1.0) -> SimulationResult:
             d[f"wheel{a}{side}_fy_n"] = np.full(n, 0.1 * fz)
         d[f"axle{a}_em_loss_w"] = np.full(n, 3e3 * scale)
         d[f"axle{a}_em_on"] = (np.arange(n) % 50 < 25).astype(float)
-    for c in ("slip_long", "slip_lat", "rolling", "aero", "brake", "roll_damping", "em", "transmission", "conversion", "battery", "kinetic", "potential"):
+    for c in (
+        "slip_long",
+        "slip_lat",
+        "rolling",
+        "aero",
+        "brake",
+        "roll_damping",
+        "em",
+        "transmission",
+        "conversion",
+        "battery",
+        "kinetic",
+        "potential",
+    ):
         d[f"energy_{c}_j"] = np.linspace(0, 1e6 * scale, n)
-    md = {"strategy": strategy, "mu": 0.4, "vehicle": "rigid-4x4", "route": "circle-200m", "mass_kg": 17559.0, "n_axles": 2}
+    md = {
+        "strategy": strategy,
+        "mu": 0.4,
+        "vehicle": "rigid-4x4",
+        "route": "circle-200m",
+        "mass_kg": 17559.0,
+        "n_axles": 2,
+    }
     return SimulationResult(pd.DataFrame(d), md)
 
 
@@ -41,7 +62,16 @@ RESULTS = [_result("efu"), _result("plm", 0.9), _result("ilplm", 0.8)]
 
 @pytest.mark.parametrize(
     "fn",
-    [rp.distance_time, rp.force_request, rp.yaw_rate_and_swa, rp.lateral_deviation, rp.indices_vs_distance, rp.percentile_curves, rp.energy_bars, rp.axle_losses],
+    [
+        rp.distance_time,
+        rp.force_request,
+        rp.yaw_rate_and_swa,
+        rp.lateral_deviation,
+        rp.indices_vs_distance,
+        rp.percentile_curves,
+        rp.energy_bars,
+        rp.axle_losses,
+    ],
 )
 def test_multi_result_figures(fn, tmp_path):
     fig = fn(RESULTS)
@@ -66,8 +96,115 @@ def test_lateral_forces_limits(tmp_path):
 
 
 def test_tradeoff_points(tmp_path):
-    rows = [{"strategy": s, "normalised_energy": e, "index_study_p20": p} for s, e, p in (("efu", 0.012, 0.8), ("plm", 0.011, 0.75))]
+    rows = [
+        {"strategy": s, "normalised_energy": e, "index_study_p20": p}
+        for s, e, p in (("efu", 0.012, 0.8), ("plm", 0.011, 0.75))
+    ]
     fig = rp.tradeoff(rows)
     pts = np.vstack([c.get_offsets() for c in fig.axes[0].collections])
     np.testing.assert_allclose(pts, [[0.012, 0.8], [0.011, 0.75]])
     rp.save(fig, tmp_path / "t.png")
+
+
+def _long_result(n: int = 300_000) -> SimulationResult:
+    """A long run with noisy forces and one-sample spikes, to exercise the down-sampling."""
+    r = _result("efu", n=n)
+    t = r.table.copy()
+    rng = np.random.default_rng(7)
+    t["wheel1L_fy_n"] = 3e3 * np.sin(np.linspace(0, 60, n)) + 500.0 * rng.standard_normal(n)
+    t.loc[n // 2, "wheel1L_fy_n"] = 11e3  # a spike far above the rest
+    t.loc[n // 3, "wheel1L_fy_n"] = -10e3
+    t["force_request_limited_n"] = 9e3 + 2e3 * rng.standard_normal(n)
+    return SimulationResult(t, r.metadata)
+
+
+LONG = _long_result()
+
+
+def test_long_series_are_drawn_bounded_with_their_extremes(tmp_path):
+    fig = rp.lateral_forces(LONG)
+    fy = fig.axes[0].lines[0]
+    x, y = fy.get_data()
+    assert len(x) < 15_000 and np.all(np.diff(x) >= 0)
+    full = LONG.column("wheel1L_fy_n") / 1e3
+    assert y.max() == full.max() == 11.0 and y.min() == full.min() == -10.0
+    assert x[0] == LONG.column("distance_m")[0] / 1e3
+    assert x[-1] == LONG.column("distance_m")[-1] / 1e3
+    for line in (ln for ax in fig.axes for ln in ax.lines):
+        assert len(line.get_xdata()) <= 5 * 11 * rp.DPI
+    rp.save(fig, tmp_path / "lf.png")
+    fig = rp.force_request([LONG])
+    y = fig.axes[0].lines[0].get_ydata()
+    full = LONG.column("force_request_limited_n") / 1e3
+    assert len(y) < 15_000 and (y.max(), y.min()) == (full.max(), full.min())
+    rp.save(fig, tmp_path / "fr.png")
+
+
+def test_percentiles_come_from_the_full_data(tmp_path):
+    data = rp.prepare([LONG])
+    fig = rp.percentile_curves(data, "study")
+    line = fig.axes[0].lines[0]
+    idx = metrics.stability_indices(LONG)["study"]
+    t = LONG.column("time_s")
+    p20 = metrics.time_weighted_percentile(idx, t, 20)
+    assert line.get_label().endswith(f"(P20 {p20:.3f})")
+    p, v = metrics.time_weighted_percentile_curve(idx, t)
+    x, y = line.get_data()
+    assert len(x) < len(v)
+    assert (x[0], x[-1], y[0], y[-1]) == (v[0], v[-1], p[0], p[-1])
+    twa = metrics.time_weighted_average(idx, t)
+    assert rp.indices_vs_distance(data).axes[0].lines[0].get_label().endswith(f"(TWA {twa:.3f})")
+    rp.save(fig, tmp_path / "p.png")
+
+
+def test_prepared_and_plain_results_draw_the_same():
+    for fn in (rp.percentile_curves, rp.axle_losses, rp.indices_vs_distance):
+        a, b = fn(RESULTS), fn(rp.prepare(RESULTS))
+        for la, lb in zip(
+            [ln for ax in a.axes for ln in ax.lines],
+            [ln for ax in b.axes for ln in ax.lines],
+            strict=True,
+        ):
+            assert la.get_label() == lb.get_label()
+            np.testing.assert_array_equal(la.get_xydata(), lb.get_xydata())
+        rp.plt.close(a)
+        rp.plt.close(b)
+
+
+FIGURE_FILES = [
+    "distance_time.png",
+    "force_request.png",
+    "yaw_rate_swa.png",
+    "lateral_deviation.png",
+    "friction_circles_efu.png",
+    "friction_circles_plm.png",
+    "friction_circles_ilplm.png",
+    "lateral_forces_efu.png",
+    "lateral_forces_plm.png",
+    "lateral_forces_ilplm.png",
+    "indices.png",
+    "percentile.png",
+    "percentile_zoom.png",
+    "percentile_min_axle.png",
+    "energy.png",
+    "axle_losses.png",
+    "tradeoff.png",
+    "tradeoff_min_axle.png",
+]
+
+
+def test_write_figures_all_files_indices_once(tmp_path, monkeypatch):
+    comp = Comparison()
+    comp.results = {str(r.metadata["strategy"]): r for r in RESULTS}
+    comp.summary = pd.DataFrame(
+        [{"strategy": s, **metrics.summary(r)} for s, r in comp.results.items()]
+    )
+    calls = []
+    real = metrics.stability_indices
+    monkeypatch.setattr(metrics, "stability_indices", lambda r: calls.append(r) or real(r))
+    files = write_figures(comp, tmp_path)
+    assert [p.name for p in files] == FIGURE_FILES + ["report.html"]  # the same 19 as before
+    assert all(p.read_bytes()[:4] == b"\x89PNG" for p in files[:-1])
+    assert len(calls) == len(RESULTS)  # derived series computed once per run, shared
+    html = (tmp_path / "report.html").read_text()
+    assert html.count("<img ") == len(FIGURE_FILES)
