@@ -1,4 +1,10 @@
-"""Specs -> compiled arrays for the closed loop (the one place where the two layers meet)."""
+"""Specs -> compiled arrays for the closed loop (the one place where the two layers meet).
+
+:func:`build_kernel_inputs` is the one builder: it calls the plant's, the powertrain's and the
+allocation's array builders and this module's route and control builders, and sets the initial
+loop state, so :func:`~axlewise.sim.simulate` and :func:`~axlewise.sim.compile_kernel` hand the
+kernel exactly the same types.
+"""
 
 from __future__ import annotations
 
@@ -142,4 +148,107 @@ def build_control_params(vehicle: VehicleSpec, driver: DriverSpec, sim: SimSpec,
         air_density_kgpm3=float(sim.air_density_kgpm3),
         drag_area_m2=float(vehicle.drag_coefficient * vehicle.frontal_area_m2),
         rolling_radius_m=np.array([a.tyre.rolling_radius_m for a in vehicle.axles]),
+    )
+
+
+class KernelInputs(NamedTuple):
+    """Everything the kernel takes, in its argument order (``head``, strategy, ``tail``)."""
+
+    route: RouteArrays
+    plant: object  # PlantParams
+    tables: object  # DriveTables
+    ctrl: ControlParams
+    prob: object  # ProblemArrays
+    aout: object  # AllocationArrays
+    sparams: np.ndarray
+    sstate: np.ndarray
+    state: np.ndarray
+    inputs: np.ndarray
+    pout: np.ndarray
+    loop: np.ndarray
+    axle_state: np.ndarray
+    rec: np.ndarray
+    planned_time_s: float
+
+    @property
+    def head(self) -> tuple:
+        """Arguments before the strategy."""
+        return (self.route, self.plant, self.tables, self.ctrl, self.prob, self.aout)
+
+    @property
+    def tail(self) -> tuple:
+        """Arguments after the strategy, before the chunk end time."""
+        return (self.sparams, self.sstate, self.state, self.inputs, self.pout, self.loop, self.axle_state, self.rec)
+
+
+def build_kernel_inputs(
+    vehicle: VehicleSpec,
+    route: Route,
+    sim: SimSpec,
+    driver: DriverSpec,
+    *,
+    min_dwell_s: float = 0.0,
+    loss_margin_w: float = 0.0,
+    limiter_study_form: bool = False,
+    recorder_rows: int = 4096,
+) -> KernelInputs:
+    """All kernel inputs of one run, with the initial state (the one builder).
+
+    The time limit is ``min(sim.time_max_s, 2 x planned trip time + 300 s)``.
+    """
+    from .._layout import (
+        AXLE_STATE_COLS,
+        L_DELTA,
+        L_NEXT_REC_S,
+        L_NEXT_REC_T,
+        L_SOC,
+        LOOP_SIZE,
+        S_VX,
+        S_YAW_RATE,
+        X_FZ,
+    )
+    from ..control.allocation.build import ilplm_params
+    from ..control.allocation.problem import new_output, new_problem_arrays, new_state
+    from ..powertrain import build_drive_tables
+    from ..vehicle.layout import input_size, output_size
+    from ..vehicle.params import build_plant_params
+    from ..vehicle.plant import initial_state
+    from .columns import n_columns
+
+    p = build_plant_params(vehicle, sim)
+    tables = build_drive_tables(vehicle)
+    rarr, t_plan = build_route_arrays(route, driver)
+    time_max = min(sim.time_max_s, 2.0 * t_plan + 300.0)
+    ctrl = build_control_params(vehicle, driver, sim, time_max, limiter_study_form=limiter_study_form)
+    n = vehicle.n_axles
+    state = initial_state(p, max(driver.launch_speed_mps, route.start_speed_mps))
+    loop = np.zeros(LOOP_SIZE)
+    v0 = float(state[S_VX])
+    if v0 > 0.0:  # start in steady cornering on the route's initial curvature
+        k0 = float(rarr.curvature_1pm[0])
+        state[S_YAW_RATE] = v0 * k0
+        loop[L_DELTA] = (ctrl.wheelbase_m + ctrl.understeer_gradient * v0 * v0) * k0
+    loop[L_SOC] = vehicle.battery.soc_initial
+    loop[L_NEXT_REC_T] = 0.0
+    loop[L_NEXT_REC_S] = 0.0
+    axs = np.zeros((n, AXLE_STATE_COLS))
+    axs[:, X_FZ] = p.fz_static_n
+    return KernelInputs(
+        route=rarr,
+        plant=p,
+        tables=tables,
+        ctrl=ctrl,
+        prob=new_problem_arrays(n),
+        aout=new_output(n),
+        sparams=ilplm_params(vehicle, min_dwell_s=min_dwell_s, loss_margin_w=loss_margin_w),
+        sstate=new_state(),
+        state=state,
+        inputs=np.zeros(input_size(n)),
+        pout=np.zeros(output_size(n)),
+        loop=loop,
+        axle_state=axs,
+        # the recorder buffer holds a chunk's rows; when it fills, the kernel returns STOP_FLUSH
+        # and its rows move to the result (memory follows what is recorded, whatever the route)
+        rec=np.zeros((recorder_rows, n_columns(n))),
+        planned_time_s=t_plan,
     )

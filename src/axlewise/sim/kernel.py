@@ -122,7 +122,7 @@ STOP_NUMERICAL = 5
 STOP_FLUSH = -1  # not a stop: the recorder buffer is full
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, fy, speeds):
     """First half of a controller update: driver, allocation problem, limiter.
 
@@ -182,7 +182,7 @@ def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, 
     return f_sat
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _controller_commands(status, route, tables, ctrl, prob, aout, state, loop, axle_state, speeds):
     """Second half of a controller update: actuator commands from the allocation, steering."""
     n = axle_state.shape[0]
@@ -225,7 +225,7 @@ def _controller_commands(status, route, tables, ctrl, prob, aout, state, loop, a
             loop[L_STOP_INDEX] += 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
     """One plant step: actuators, power flow, battery, plant, stop conditions, recorder.
 
@@ -347,7 +347,7 @@ def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
     return STOP_NONE
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_loop(route, p, tables, ctrl, prob, aout, strategy_id, sparams, sstate, state, inputs, pout, loop, axle_state, rec, t_chunk_end_s):
     """Advance the closed loop with built-in strategy ``strategy_id`` until ``t_chunk_end_s``.
 
@@ -374,7 +374,7 @@ def run_loop(route, p, tables, ctrl, prob, aout, strategy_id, sparams, sstate, s
 
 # the same loop for a third-party strategy passed as a compiled function: numba cannot cache a
 # function taking a function argument, so this one is compiled once per process and strategy
-@njit
+@njit(error_model="numpy")
 def run_loop_plugin(route, p, tables, ctrl, prob, aout, strategy, sparams, sstate, state, inputs, pout, loop, axle_state, rec, t_chunk_end_s):
     """:func:`run_loop` for a strategy given as a compiled function (not cached)."""
     n = p.n_axles

@@ -12,15 +12,8 @@ import numpy as np
 import pandas as pd
 
 from .._layout import (
-    AXLE_STATE_COLS,
-    L_DELTA,
     L_N_REC,
-    L_NEXT_REC_S,
-    L_NEXT_REC_T,
-    L_SOC,
     L_STOP_CODE,
-    LOOP_SIZE,
-    X_FZ,
 )
 from ..results import SimulationResult
 from ..road import Route, load_route
@@ -31,9 +24,8 @@ from ..specs.loader import (
     override_vehicle,
     validation_to_input_error,
 )
-from ..vehicle.layout import S_VX, S_YAW_RATE
 from . import columns as C
-from .build import build_control_params, build_route_arrays
+from .build import build_kernel_inputs
 from .kernel import STOP_FLUSH, STOP_NONE, run_loop, run_loop_plugin
 
 STOP_NAMES = {1: "distance", 2: "rollover", 3: "stall", 4: "time", 5: "numerical", 0: "interrupted"}
@@ -133,12 +125,7 @@ def simulate(
         Also when the run stops early (rollover, stall, ...): ``metadata['stop_reason']``.
     """
     from ..control.allocation import get_strategy
-    from ..control.allocation.build import ilplm_params
     from ..control.allocation.dispatch import NO_BUILTIN_ID, builtin_id
-    from ..control.allocation.problem import new_output, new_problem_arrays, new_state
-    from ..powertrain import build_drive_tables
-    from ..vehicle.params import build_plant_params
-    from ..vehicle.plant import initial_state
 
     ov = normalise_overrides(overrides)
     ov.update(kw_overrides)
@@ -147,35 +134,9 @@ def simulate(
     fn = get_strategy(strategy)
 
     t_build = time.perf_counter()
-    p = build_plant_params(veh, simspec)
-    tables = build_drive_tables(veh)
-    rarr, t_plan = build_route_arrays(rte, drvspec)
-    time_max = min(simspec.time_max_s, 2.0 * t_plan + 300.0)
-    ctrl = build_control_params(veh, drvspec, simspec, time_max, limiter_study_form=limiter_study_form)
-    n = veh.n_axles
-    prob = new_problem_arrays(n)
-    aout = new_output(n)
-    sparams = ilplm_params(veh, min_dwell_s=min_dwell_s, loss_margin_w=loss_margin_w)
-    sstate = new_state()
-    state = initial_state(p, max(drvspec.launch_speed_mps, rte.start_speed_mps))
-    from ..vehicle.layout import input_size, output_size
-
-    inputs = np.zeros(input_size(n))
-    pout = np.zeros(output_size(n))
-    loop = np.zeros(LOOP_SIZE)
-    v0 = float(state[S_VX])
-    if v0 > 0.0:  # start in steady cornering on the route's initial curvature
-        k0 = float(rarr.curvature_1pm[0])
-        state[S_YAW_RATE] = v0 * k0
-        loop[L_DELTA] = (ctrl.wheelbase_m + ctrl.understeer_gradient * v0 * v0) * k0
-    loop[L_SOC] = veh.battery.soc_initial
-    loop[L_NEXT_REC_T] = 0.0
-    loop[L_NEXT_REC_S] = 0.0
-    axs = np.zeros((n, AXLE_STATE_COLS))
-    axs[:, X_FZ] = p.fz_static_n
-    # the recorder buffer holds one chunk's rows; when it fills, the kernel returns STOP_FLUSH
-    # and its rows move to the result (so memory follows what is recorded, whatever the route)
-    rec = np.zeros((RECORDER_ROWS, C.n_columns(n)))
+    k = build_kernel_inputs(veh, rte, simspec, drvspec, min_dwell_s=min_dwell_s, loss_margin_w=loss_margin_w,
+                            limiter_study_form=limiter_study_form, recorder_rows=RECORDER_ROWS)
+    state, loop, n = k.state, k.loop, veh.n_axles
     parts: list[np.ndarray] = []
     build_s = time.perf_counter() - t_build
 
@@ -186,17 +147,17 @@ def simulate(
         # uncached plugin loop on its function (compiled once per process and strategy)
         while True:
             if sid != NO_BUILTIN_ID:
-                code = run_loop(rarr, p, tables, ctrl, prob, aout, sid, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end_s)
+                code = run_loop(*k.head, sid, *k.tail, t_end_s)
             else:
-                code = run_loop_plugin(rarr, p, tables, ctrl, prob, aout, fn, sparams, sstate, state, inputs, pout, loop, axs, rec, t_end_s)
+                code = run_loop_plugin(*k.head, fn, *k.tail, t_end_s)
             if code != STOP_FLUSH:
                 return code
             flush()
 
     def flush() -> None:
-        k = int(loop[L_N_REC])
-        if k:
-            parts.append(C.compact(rec[:k], n, simspec.record_precision))
+        rows = int(loop[L_N_REC])
+        if rows:
+            parts.append(C.compact(k.rec[:rows], n, simspec.record_precision))
             loop[L_N_REC] = 0.0
 
     # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
@@ -249,20 +210,69 @@ def simulate(
     return SimulationResult(table, meta)
 
 
+def _tiny_run():
+    """Vehicle and kernel inputs of a 10 m straight: the kernel's argument types, nothing more."""
+    from ..road import Route
+
+    veh, simspec, drvspec = resolve_specs("rigid-4x4", {"sim.time_max_s": 0.05})
+    s = np.array([0.0, 10.0])
+    straight = Route("compile", s, np.zeros(2), np.zeros(2), np.zeros(2), np.full(2, 10.0))
+    return straight, build_kernel_inputs(veh, straight, simspec, drvspec, recorder_rows=RECORDER_ROWS)
+
+
+def _compile_strategies() -> None:
+    """Compile the built-in strategies' dispatcher for the kernel's types (a child's share)."""
+    from numba import typeof, types
+
+    from ..control.allocation.dispatch import allocate_builtin
+
+    _, k = _tiny_run()
+    allocate_builtin.compile((types.int64, typeof(k.prob), types.float64, types.float64, typeof(k.sparams),
+                              typeof(k.sstate), typeof(k.aout)))
+
+
+def _compile_plant_side(k) -> None:
+    """Compile the kernel's other separately cached callees (the parent's share)."""
+    from numba import typeof, types
+
+    from ..control.allocation.build import fill_problem
+    from ..vehicle.plant import plant_step
+    from ._recorder import record_row
+
+    t = typeof
+    plant_step.compile((t(k.state), t(k.inputs), t(k.plant), types.float64, t(k.pout)))
+    record_row.compile((t(k.rec), types.int64, t(k.plant), t(k.tables), t(k.ctrl), t(k.state), t(k.pout),
+                        t(k.loop), t(k.axle_state)))
+    v = np.zeros(k.axle_state.shape[0])
+    fill_problem.compile((t(k.prob), t(k.tables), t(k.tables.driven), t(k.ctrl.brake_force_max_n),
+                          t(k.ctrl.brake_loss_a_w_per_n2), t(v), t(v), t(v), types.float64))
+
+
 def compile_kernel() -> float:
     """Compile the closed-loop kernel, or load it from numba's disk cache; returns seconds.
 
     Called in a parent process before it fans runs out to worker processes, so a cold cache is
-    compiled once and every worker loads it (a few tenths of a second) instead of compiling it.
+    compiled once and every worker loads it instead of compiling it. With a cold cache the
+    built-in strategies compile in a second process while this one compiles the plant side
+    (the two largest independent parts), then the loop itself is compiled here.
     """
-    import numpy as np
+    import multiprocessing as mp
 
-    from ..road import Route
+    from .. import _numba
 
-    s = np.array([0.0, 10.0])
-    straight = Route("compile", s, np.zeros(2), np.zeros(2), np.zeros(2), np.full(2, 10.0))
     t = time.perf_counter()
+    marker = _numba.CACHE_DIR / "kernel-compiled" if _numba.CACHE_DIR is not None else None
+    straight, k = _tiny_run()
+    if marker is not None and not marker.exists():
+        child = mp.get_context("spawn").Process(target=_compile_strategies, daemon=True)
+        child.start()
+        try:
+            _compile_plant_side(k)
+        finally:
+            child.join()
     simulate("rigid-4x4", straight, "plm", overrides={"sim.time_max_s": 0.05})
+    if marker is not None:
+        marker.touch()
     return time.perf_counter() - t
 
 
