@@ -19,6 +19,7 @@ A disk cache that cannot go stale
     numba checks a cached function against its own source file only, so a change in a function
     it calls from another module leaves a stale machine-code copy in use. axlewise therefore
     keeps numba's cache in a folder named after a hash of all of its own source files
+    that compiled code can depend on (all but the layers in :data:`NOT_COMPILED`)
     (``~/.cache/axlewise/numba-<hash>``, or under ``$XDG_CACHE_HOME``, ``$AXLEWISE_CACHE_DIR``
     or ``$NUMBA_CACHE_DIR`` when set): any change to any module compiles everything afresh once,
     an unchanged installation loads everything. The few most recent folders are kept.
@@ -71,8 +72,9 @@ def configure() -> bool:
     return NON_ATOMIC_REFCOUNT
 
 
-#: packages compiled code cannot depend on (they alone import matplotlib): edits there keep the cache
-NOT_COMPILED = ("plots", "report")
+#: the layers above the loop (results, metrics, figures, report, sweeps, CLI): compiled code never
+#: imports them (tests/unit/sim/test_numba_cache.py checks), so edits there keep the cache
+NOT_COMPILED = ("plots", "report", "metrics", "experiments", "cli.py", "jobs.py", "results.py", "io.py")
 
 
 def source_hash(root: Path | None = None) -> str:

@@ -74,7 +74,6 @@ def run_comparison(
     most one per strategy) runs the strategies in parallel processes; the results are the same
     bit for bit (each run is deterministic and independent).
     """
-    from . import metrics
     from .control.allocation import strategy_names
     from .road import load_route
     from .sim import simulate
@@ -93,6 +92,7 @@ def run_comparison(
     n_workers = min(len(strategies), workers if workers is not None else (os.cpu_count() or 1))
     outcome: dict[str, SimulationResult | str] = {}
     ovr = list(overrides or [])
+    pool = None
     if n_workers <= 1:
         for s in strategies:
             def cb(d: float, total: float, _s: str = s) -> None:
@@ -111,7 +111,8 @@ def run_comparison(
         compile_kernel()  # once here; the workers load it from numba's disk cache
         ctx = mp.get_context("spawn")  # clean workers: no inherited state, same as a cluster
         shared = ctx.Array("d", len(strategies))
-        with ProcessPoolExecutor(n_workers, mp_context=ctx, initializer=_init_worker, initargs=(shared,)) as pool:
+        pool = ProcessPoolExecutor(n_workers, mp_context=ctx, initializer=_init_worker, initargs=(shared,))
+        try:
             futs = {pool.submit(_run_one, k, vehicle, rte, s, mu, ovr): s for k, s in enumerate(strategies)}
             pending = set(futs)
             while pending:
@@ -127,6 +128,21 @@ def run_comparison(
                 if progress is not None:
                     for k, s in enumerate(strategies):
                         progress(s, shared[k] * rte.length_m, rte.length_m)
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    try:
+        _collect(comp, strategies, outcome, out, figures, friction_circle_at_m, pool)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    return comp
+
+
+def _collect(comp, strategies, outcome, out, figures, friction_circle_at_m, pool) -> None:
+    """Summary, parquet files, figures and report of a finished comparison."""
+    from . import metrics
+
     rows = []
     for s in strategies:
         r = outcome[s]
@@ -146,14 +162,33 @@ def run_comparison(
             comp.summary.to_csv(tmp, index=False)
         comp.files.append(p)
         if figures and comp.results:
-            comp.files += write_figures(comp, out, friction_circle_at_m)
-    return comp
+            comp.files += write_figures(comp, out, friction_circle_at_m, executor=pool)
+
+
+def _per_run_figures(results, fig_dir: Path, at_m: float, data=None) -> list[tuple[str, Path]]:
+    """Friction circles and lateral forces of every run: ``(caption, path)`` in report order."""
+    from .plots import results as rp
+
+    if data is None:
+        data = dict(zip(results, rp.prepare(list(results.values())), strict=True))
+    figs = []
+    for s, r in data.items():
+        figs.append((f"Friction circles at {at_m:.0f} m, {s} (Fig 5.7-5.12)",
+                     rp.save(rp.friction_circles(r, at_m), fig_dir / f"friction_circles_{_slug(s)}.png")))
+    for s, r in data.items():
+        figs.append((f"Lateral forces and limits per wheel, {s} (Fig 5.16/5.19)",
+                     rp.save(rp.lateral_forces(r), fig_dir / f"lateral_forces_{_slug(s)}.png")))
+    return figs
 
 
 def write_figures(
-    comp: Comparison, out: Path, friction_circle_at_m: float | None = None
+    comp: Comparison, out: Path, friction_circle_at_m: float | None = None, executor=None
 ) -> list[Path]:
-    """All figure types of the study's chapters 5-6 for the comparison, plus ``report.html``."""
+    """All figure types of the study's chapters 5-6 for the comparison, plus ``report.html``.
+
+    ``executor`` (a ``concurrent.futures`` executor, e.g. the simulation's worker pool) draws
+    the per-run figures in parallel with the comparison figures.
+    """
     from .plots import results as rp
     from .report import write_report
 
@@ -188,18 +223,15 @@ def write_figures(
         d = first.column("distance_m")
         ok = np.isfinite(idx) & (d > 200.0)
         friction_circle_at_m = float(d[ok][np.argmin(idx[ok])]) if ok.any() else float(d[-1] / 2)
-    for s, r in data.items():
-        add(
-            f"Friction circles at {friction_circle_at_m:.0f} m, {s} (Fig 5.7-5.12)",
-            f"friction_circles_{_slug(s)}",
-            rp.friction_circles(r, friction_circle_at_m),
-        )
-    for s, r in data.items():
-        add(
-            f"Lateral forces and limits per wheel, {s} (Fig 5.16/5.19)",
-            f"lateral_forces_{_slug(s)}",
-            rp.lateral_forces(r),
-        )
+    # the per-run figures are drawn in a worker process when one is at hand (in parallel with
+    # the comparison figures below), else here
+    per_run = (
+        executor.submit(_per_run_figures, comp.results, fig_dir, friction_circle_at_m)
+        if executor is not None
+        else None
+    )
+    if per_run is None:
+        figs += _per_run_figures(comp.results, fig_dir, friction_circle_at_m, data)
     add(
         "Lateral margin index over distance (Fig 5.17/5.20)",
         "indices",
@@ -222,6 +254,8 @@ def write_figures(
     )
     add("Energy per loss category (Fig 5.22/5.23)", "energy", rp.energy_bars(res))
     add("Machine losses per axle: switching (Fig 5.24/5.25)", "axle_losses", rp.axle_losses(res))
+    if per_run is not None:
+        figs[4:4] = per_run.result()  # in the report's order: after the lateral deviation
     rows = comp.summary[comp.summary["strategy"].isin(list(comp.results))].to_dict("records")
     md = first.metadata
     add(

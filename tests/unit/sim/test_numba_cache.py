@@ -38,3 +38,23 @@ def test_cache_folder_is_named_after_the_source_and_used(tmp_path):
     ours, numbas = out.stdout.split()
     assert ours == numbas == str(tmp_path / f"numba-{_numba.source_hash()}")
     assert any(p.suffix == ".nbi" for p in (tmp_path / f"numba-{_numba.source_hash()}").rglob("*"))
+
+
+def test_compiled_layers_never_import_the_layers_above():
+    # the cache key leaves NOT_COMPILED out: that is sound only while no module that compiled
+    # code can reach imports from them at module level
+    import ast
+    from pathlib import Path
+
+    root = Path(_numba.__file__).resolve().parent
+    above = {n.removesuffix(".py") for n in _numba.NOT_COMPILED}
+    for f in root.rglob("*.py"):
+        rel = f.relative_to(root)
+        if rel.parts[0].removesuffix(".py") in above or "@njit" not in f.read_text():
+            continue  # only modules with compiled functions matter
+        for node in ast.parse(f.read_text()).body:  # module level only: lazy imports run in Python
+            if isinstance(node, ast.ImportFrom) and node.level >= 1 and node.module:
+                depth = len(rel.parts) - 1  # packages between the root and this file
+                if node.level == depth + 1:  # relative to the package root
+                    top = node.module.split(".")[0]
+                    assert top not in above, f"{rel} imports {node.module} (a layer above the loop)"
