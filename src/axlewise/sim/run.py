@@ -236,11 +236,9 @@ def _compile_plant_side(k) -> None:
     from numba import typeof, types
 
     from ..control.allocation.build import fill_problem
-    from ..vehicle.plant import plant_step
     from ._recorder import record_row
 
-    t = typeof
-    plant_step.compile((t(k.state), t(k.inputs), t(k.plant), types.float64, t(k.pout)))
+    t = typeof  # (plant_step and the tyre are inlined into the loop: nothing to do ahead)
     record_row.compile((t(k.rec), types.int64, t(k.plant), t(k.tables), t(k.ctrl), t(k.state), t(k.pout),
                         t(k.loop), t(k.axle_state)))
     v = np.zeros(k.axle_state.shape[0])

@@ -116,7 +116,7 @@ def axle_loads(p, ax_mps2, grade_rad, aero_force_n, out_fz):
         out_fz[i] = p.fz_static_n[i] * cg + p.long_transfer_1pm[i] * m_pitch
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def plant_step(state, inputs, p, dt, out):
     """Advance the plant one fixed step in place.
 

@@ -132,21 +132,21 @@ def pack_mf(tyre: TyreSpec) -> np.ndarray:
     return row
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _mf_curve(b, c, d, e, x):
     """D sin(C atan(Bx - E(Bx - atan(Bx)))): the Magic Formula curve (Pacejka 2012 §4.3)."""
     bx = b * x
     return d * math.sin(c * math.atan(bx - e * (bx - math.atan(bx))))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _weight(b, c, e, x):
     """cos(C atan(Bx - E(Bx - atan(Bx)))): the combined-slip weighting function G."""
     bx = b * x
     return math.cos(c * math.atan(bx - e * (bx - math.atan(bx))))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def mf_forces(mf, row, fz_n, kappa, alpha_rad, mu_scale):
     """Combined-slip Magic Formula forces of one tyre.
 
