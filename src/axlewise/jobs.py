@@ -181,6 +181,23 @@ def _per_run_figures(results, fig_dir: Path, at_m: float, data=None) -> list[tup
     return figs
 
 
+def _stability_figures(results, fig_dir: Path, which: str, res=None) -> list[tuple[str, Path]]:
+    """Index over distance and the percentile curves: ``(caption, path)`` in report order."""
+    from .plots import results as rp
+
+    if res is None:
+        res = rp.prepare(list(results.values()))
+    out = [
+        ("Lateral margin index over distance (Fig 5.17/5.20)", "indices", rp.indices_vs_distance(res, which)),
+        ("Percent of samples vs index, time-weighted (Fig 5.18/5.21)", "percentile", rp.percentile_curves(res, which)),
+        ("Percent of samples vs index, zoomed to 25 % (Fig A.2/A.4)", "percentile_zoom",
+         rp.percentile_curves(res, which, zoom_percent=25.0)),
+        ("Percent of samples vs the weakest axle's index (our variant)", "percentile_min_axle",
+         rp.percentile_curves(res, "min_axle")),
+    ]
+    return [(caption, rp.save(fig, fig_dir / f"{name}.png")) for caption, name, fig in out]
+
+
 def write_figures(
     comp: Comparison, out: Path, friction_circle_at_m: float | None = None, executor=None
 ) -> list[Path]:
@@ -205,6 +222,18 @@ def write_figures(
     def add(caption: str, name: str, fig) -> None:
         figs.append((caption, rp.save(fig, fig_dir / f"{name}.png")))
 
+    if friction_circle_at_m is None:
+        # where the first strategy has its least lateral margin (away from launch and U-turn)
+        idx = first.indices()[which]
+        d = first.column("distance_m")
+        ok = np.isfinite(idx) & (d > 200.0)
+        friction_circle_at_m = float(d[ok][np.argmin(idx[ok])]) if ok.any() else float(d[-1] / 2)
+    # with a worker pool at hand (the simulation's), the per-run and the stability figures are
+    # drawn there while this process draws the others
+    per_run = stability = None
+    if executor is not None:
+        per_run = executor.submit(_per_run_figures, comp.results, fig_dir, friction_circle_at_m)
+        stability = executor.submit(_stability_figures, comp.results, fig_dir, which)
     add("Distance vs time (study Fig 5.1/5.2)", "distance_time", rp.distance_time(res))
     add(
         "Limited force request vs driving resistance (Fig 5.3/5.4)",
@@ -217,45 +246,16 @@ def write_figures(
         "lateral_deviation",
         rp.lateral_deviation(res),
     )
-    if friction_circle_at_m is None:
-        # where the first strategy has its least lateral margin (away from launch and U-turn)
-        idx = first.indices()[which]
-        d = first.column("distance_m")
-        ok = np.isfinite(idx) & (d > 200.0)
-        friction_circle_at_m = float(d[ok][np.argmin(idx[ok])]) if ok.any() else float(d[-1] / 2)
-    # the per-run figures are drawn in a worker process when one is at hand (in parallel with
-    # the comparison figures below), else here
-    per_run = (
-        executor.submit(_per_run_figures, comp.results, fig_dir, friction_circle_at_m)
-        if executor is not None
-        else None
-    )
     if per_run is None:
         figs += _per_run_figures(comp.results, fig_dir, friction_circle_at_m, data)
-    add(
-        "Lateral margin index over distance (Fig 5.17/5.20)",
-        "indices",
-        rp.indices_vs_distance(res, which),
-    )
-    add(
-        "Percent of samples vs index, time-weighted (Fig 5.18/5.21)",
-        "percentile",
-        rp.percentile_curves(res, which),
-    )
-    add(
-        "Percent of samples vs index, zoomed to 25 % (Fig A.2/A.4)",
-        "percentile_zoom",
-        rp.percentile_curves(res, which, zoom_percent=25.0),
-    )
-    add(
-        "Percent of samples vs the weakest axle's index (our variant)",
-        "percentile_min_axle",
-        rp.percentile_curves(res, "min_axle"),
-    )
+        figs += _stability_figures(comp.results, fig_dir, which, res)
     add("Energy per loss category (Fig 5.22/5.23)", "energy", rp.energy_bars(res))
     add("Machine losses per axle: switching (Fig 5.24/5.25)", "axle_losses", rp.axle_losses(res))
+    # in the report's order: per-run figures after the lateral deviation, then the stability ones
     if per_run is not None:
-        figs[4:4] = per_run.result()  # in the report's order: after the lateral deviation
+        figs[4:4] = per_run.result()
+    if stability is not None:
+        figs[4 + 2 * len(comp.results) : 4 + 2 * len(comp.results)] = stability.result()
     rows = comp.summary[comp.summary["strategy"].isin(list(comp.results))].to_dict("records")
     md = first.metadata
     add(

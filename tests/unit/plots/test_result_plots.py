@@ -208,3 +208,24 @@ def test_write_figures_all_files_indices_once(tmp_path, monkeypatch):
     assert len(calls) == len(RESULTS)  # derived series computed once per run, shared
     html = (tmp_path / "report.html").read_text()
     assert html.count("<img ") == len(FIGURE_FILES)
+
+
+def test_write_figures_with_a_worker_pool_gives_the_same_files_in_order(tmp_path):
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    comp = Comparison()
+    comp.results = {str(r.metadata["strategy"]): r for r in RESULTS}
+    comp.summary = pd.DataFrame(
+        [{"strategy": s, **metrics.summary(r)} for s, r in comp.results.items()]
+    )
+    inline = write_figures(comp, tmp_path / "inline")
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
+        pooled = write_figures(comp, tmp_path / "pool", executor=pool)
+    assert [p.name for p in pooled] == [p.name for p in inline] == FIGURE_FILES + ["report.html"]
+    assert all(p.exists() and p.read_bytes()[:4] == b"\x89PNG" for p in pooled[:-1])
+    # the report lists the figures in the same order, whoever drew them
+    a, b = ((d / "report.html").read_text() for d in (tmp_path / "inline", tmp_path / "pool"))
+    order = [f'alt="{p.stem}"' for p in inline[:-1]]
+    assert [a.index(x) for x in order] == sorted(a.index(x) for x in order)
+    assert [b.index(x) for x in order] == sorted(b.index(x) for x in order)
