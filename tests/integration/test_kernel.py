@@ -28,6 +28,7 @@ def _plm_copy(prob, request_n, time_s, params, state, out):
     return plm(prob, request_n, time_s, params, state, out)
 
 
+@pytest.mark.slow
 def test_plugin_strategy_runs_and_equals_the_builtin():
     register_strategy("plm-plugin-test", _plm_copy)
     try:

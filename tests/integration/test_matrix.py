@@ -160,6 +160,7 @@ def test_interrupted_sweep_leaves_no_partial_file_and_resumes(exp_file, inline, 
     assert_same_results(inline, out)
 
 
+@pytest.mark.slow
 def test_a_local_worker_killed_mid_sweep_loses_and_duplicates_nothing(tmp_path):
     """A worker process that dies breaks the pool: its runs go to a fresh pool, none is lost."""
     import multiprocessing

@@ -7,6 +7,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 from alloc_helpers import check_feasible, daqp_plm, deliverable_range, objective, problems
 from hypothesis import HealthCheck, event, given, settings
 
@@ -23,6 +24,7 @@ def _obj_tol(p, x, y, j_ref):
     return OBJ_REL * max(abs(j_ref), float(terms.sum()), 1.0)
 
 
+@pytest.mark.slow
 @settings(max_examples=10_000, **SETTINGS)
 @given(problems())
 def test_all_strategies_feasible_and_plm_matches_daqp(case):

@@ -193,6 +193,7 @@ FIGURE_FILES = [
 ]
 
 
+@pytest.mark.slow
 def test_write_figures_all_files_indices_once(tmp_path, monkeypatch):
     comp = Comparison()
     comp.results = {str(r.metadata["strategy"]): r for r in RESULTS}
@@ -210,6 +211,7 @@ def test_write_figures_all_files_indices_once(tmp_path, monkeypatch):
     assert html.count("<img ") == len(FIGURE_FILES)
 
 
+@pytest.mark.slow
 def test_write_figures_with_a_worker_pool_gives_the_same_files_in_order(tmp_path):
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
