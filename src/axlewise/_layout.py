@@ -111,7 +111,8 @@ L_VLIM = 30
 L_KAPPA = 31
 L_GRADE = 32
 L_DWELLING = 33
-LOOP_SIZE = 34
+L_LAUNCH_TIME = 34
+LOOP_SIZE = 35
 
 # actuator state per axle (one row of axle_state per axle)
 X_TORQUE = 0

@@ -1,7 +1,9 @@
 """Command-line interface: a thin Typer app over the public API.
 
-User errors (:class:`axlewise.errors.InputError`) are printed as one line and exit with code 2,
-without a traceback.
+Exit codes: 0 every run reached its route's end; 1 a run failed (an exception); 2 a user error
+(:class:`axlewise.errors.InputError`: one line, no traceback); 3 every run finished but at least
+one stopped before the route's end (rollback, stall, off-road, spin, battery-empty, rollover,
+time, numerical), each named in a warning line with where and when.
 """
 
 from __future__ import annotations
@@ -16,6 +18,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from .errors import InputError
+
+#: exit code when every run finished but at least one did not reach the route's end
+EXIT_STOPPED_EARLY = 3
 
 app = typer.Typer(
     name="axlewise",
@@ -205,9 +210,19 @@ def run_cmd(
     console.print(t)
     for s, why in comp.failures.items():
         err_console.print(f"[bold red]run {s} failed:[/] {escape(why)}")
+    early = {s: r for s, r in comp.results.items() if r.stop_reason != "distance"}
+    for s, r in early.items():
+        md = r.metadata
+        err_console.print(
+            f"[bold yellow]warning: run {escape(s)} did not reach the route's end:[/] {escape(r.stop_reason)} "
+            f"at {md.get('stop_time_s', float('nan')):.1f} s, {md.get('stop_distance_m', float('nan')) / 1e3:.3f} km "
+            f"of {md.get('route_length_m', float('nan')) / 1e3:.3f} km"
+        )
     console.print(f"results, figures and report: {escape(str(folder))}/report.html")
     if comp.failures:
         raise typer.Exit(1)
+    if early:
+        raise typer.Exit(EXIT_STOPPED_EARLY)
 
 
 # --- commands contributed by other packages are registered below this line ---
@@ -263,9 +278,20 @@ def matrix_cmd(
     if missing:
         t.add_row("not run", str(missing))
     console.print(t)
+    early = df[df["stop_reason"] != "distance"] if "stop_reason" in df.columns else df.iloc[:0]
+    early = early[early["stop_reason"] != "error"]
+    for _, r in early.iterrows():
+        err_console.print(
+            f"[bold yellow]warning: {escape(str(r.get('vehicle')))} / {escape(str(r.get('route')))} / "
+            f"{escape(str(r.get('strategy')))} / mu {float(r.get('mu', float('nan'))):g} did not reach the route's end:[/] "
+            f"{escape(str(r['stop_reason']))} at {float(r.get('time_s', float('nan'))):.1f} s, "
+            f"{float(r.get('distance_m', float('nan'))) / 1e3:.3f} km"
+        )
     console.print(f"summary, figures and report: {escape(str(folder))}/report.html")
     if res.failed:
         raise typer.Exit(1)
+    if len(early):
+        raise typer.Exit(EXIT_STOPPED_EARLY)
 
 
 @app.command("report")

@@ -177,6 +177,7 @@ LOOP = Block("L_", "closed-loop variables (the loop array, kept across chunks)",
     S("KAPPA", "curvature_1pm", "1/m", "route curvature at s"),
     S("GRADE", "grade", "-", "route grade at s (rise/run)"),
     S("DWELLING", "dwelling", "code", "1 while standing at a route stop"),
+    S("LAUNCH_TIME", "launch_wait_s", "s", "time outside planned stops before the truck first exceeded the stall speed"),
 ))
 
 AXLE_STATE = Block("X_", "actuator state per axle (one row of axle_state per axle)", "axle", (

@@ -62,6 +62,11 @@ class ControlParams(NamedTuple):
     rollover_angle_rad: float
     stall_speed_mps: float
     stall_time_s: float
+    launch_time_max_s: float
+    rollback_speed_mps: float
+    lane_half_width_m: float
+    spin_course_error_rad: float
+    soc_min: float
     time_max_s: float
     record_dt_s: float
     record_ds_m: float
@@ -140,6 +145,11 @@ def build_control_params(vehicle: VehicleSpec, driver: DriverSpec, sim: SimSpec,
         rollover_angle_rad=float(sim.rollover_angle_rad),
         stall_speed_mps=float(sim.stall_speed_mps),
         stall_time_s=float(sim.stall_time_s),
+        launch_time_max_s=float(sim.launch_time_max_s),
+        rollback_speed_mps=float(sim.rollback_speed_mps),
+        lane_half_width_m=float(sim.lane_half_width_m),
+        spin_course_error_rad=float(sim.spin_course_error_rad),
+        soc_min=float(vehicle.battery.soc_min),
         time_max_s=float(time_max_s),
         record_dt_s=1.0 / float(sim.record_rate_hz),
         record_ds_m=float(sim.record_every_m),
@@ -194,7 +204,8 @@ def build_kernel_inputs(
 ) -> KernelInputs:
     """All kernel inputs of one run, with the initial state (the one builder).
 
-    The time limit is ``min(sim.time_max_s, 2 x planned trip time + 300 s)``.
+    The time limit is ``sim.time_max_s`` when given, else ``sim.time_limit_factor`` x the
+    planned trip time + 300 s (it follows the route: a 500 km trip is not cut at two hours).
     """
     from .._layout import (
         AXLE_STATE_COLS,
@@ -218,7 +229,7 @@ def build_kernel_inputs(
     p = build_plant_params(vehicle, sim)
     tables = build_drive_tables(vehicle)
     rarr, t_plan = build_route_arrays(route, driver)
-    time_max = min(sim.time_max_s, 2.0 * t_plan + 300.0)
+    time_max = sim.time_max_s if sim.time_max_s is not None else sim.time_limit_factor * t_plan + 300.0
     ctrl = build_control_params(vehicle, driver, sim, time_max, limiter_study_form=limiter_study_form)
     n = vehicle.n_axles
     state = initial_state(p, max(driver.launch_speed_mps, route.start_speed_mps))

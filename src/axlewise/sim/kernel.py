@@ -30,6 +30,7 @@ from .._layout import (
     L_GRADE,
     L_INTEGRAL,
     L_KAPPA,
+    L_LAUNCH_TIME,
     L_LAUNCHED,
     L_N_REC,
     L_NEXT_REC_S,
@@ -119,6 +120,10 @@ STOP_ROLLOVER = 2
 STOP_STALL = 3
 STOP_TIME = 4
 STOP_NUMERICAL = 5
+STOP_ROLLBACK = 6
+STOP_OFF_ROAD = 7
+STOP_SPIN = 8
+STOP_BATTERY_EMPTY = 9
 STOP_FLUSH = -1  # not a stop: the recorder buffer is full
 
 
@@ -318,15 +323,29 @@ def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
         code = STOP_DISTANCE
     elif abs(state[S_ROLL]) > ctrl.rollover_angle_rad:
         code = STOP_ROLLOVER
+    elif v < -ctrl.rollback_speed_mps:
+        code = STOP_ROLLBACK
+    elif abs(state[S_EY]) > ctrl.lane_half_width_m:
+        code = STOP_OFF_ROAD
+    elif abs(state[S_EPSI] + math.atan2(state[S_VY], max(abs(v), 1.0))) > ctrl.spin_course_error_rad:
+        code = STOP_SPIN
+    elif loop[L_SOC] <= ctrl.soc_min:
+        code = STOP_BATTERY_EMPTY
     else:
         if v > ctrl.stall_speed_mps:
             loop[L_LAUNCHED] = 1.0
         # a planned standstill is not a stall: count only while the plan wants motion
-        if (loop[L_LAUNCHED] > 0.0) & (v < ctrl.stall_speed_mps) & (loop[L_DWELLING] == 0.0) & (loop[L_VREF] > ctrl.stall_speed_mps):
+        wants_motion = (loop[L_DWELLING] == 0.0) & (loop[L_VREF] > ctrl.stall_speed_mps)
+        if (loop[L_LAUNCHED] > 0.0) & (v < ctrl.stall_speed_mps) & wants_motion:
             loop[L_SLOW_TIME] += dt
+        elif (loop[L_LAUNCHED] == 0.0) & (loop[L_DWELLING] == 0.0):
+            # not yet moving: from standstill the plan's speed at s stays near 0 until the truck
+            # moves, so the wait counts whenever it is not a planned standstill at a stop
+            loop[L_LAUNCH_TIME] += dt
+            loop[L_SLOW_TIME] = 0.0
         else:
             loop[L_SLOW_TIME] = 0.0
-        if loop[L_SLOW_TIME] >= ctrl.stall_time_s:
+        if (loop[L_SLOW_TIME] >= ctrl.stall_time_s) | (loop[L_LAUNCH_TIME] >= ctrl.launch_time_max_s):
             code = STOP_STALL
         elif loop[L_TIME] >= ctrl.time_max_s:
             code = STOP_TIME

@@ -28,7 +28,10 @@ from . import columns as C
 from .build import build_kernel_inputs
 from .kernel import STOP_FLUSH, STOP_NONE, run_loop, run_loop_plugin
 
-STOP_NAMES = {1: "distance", 2: "rollover", 3: "stall", 4: "time", 5: "numerical", 0: "interrupted"}
+STOP_NAMES = {
+    1: "distance", 2: "rollover", 3: "stall", 4: "time", 5: "numerical", 6: "rollback", 7: "off-road",
+    8: "spin", 9: "battery-empty", 0: "interrupted",
+}
 CHUNK_S = 60.0  # simulated seconds per compiled call (progress and Ctrl-C in between)
 RECORDER_ROWS = 4096  # rows of the recorder buffer (emptied whenever it fills)
 
@@ -192,6 +195,9 @@ def simulate(
         "n_axles": n,
         "route_length_m": float(rte.length_m),
         "stop_reason": STOP_NAMES.get(int(loop[L_STOP_CODE]) if code else 0, "unknown"),
+        # where and when the run ended (the last recorded row)
+        "stop_time_s": sim_time,
+        "stop_distance_m": float(table["distance_m"].iloc[-1]) if n_rec else 0.0,
         "error": error,
         "overrides": {k: v for k, v in ov.items()},
         "sim": simspec.model_dump(mode="json"),

@@ -60,7 +60,24 @@ class SimSpec(Spec):
     rollover_angle_rad: float = Field(default=1.0, gt=0, le=1.6, description="study §3.3.6")
     stall_speed_mps: float = Field(default=0.8, ge=0, description="study §3.3.6")
     stall_time_s: float = Field(default=4.0, gt=0, description="study §3.3.6")
-    time_max_s: float = Field(default=7200.0, gt=0)
+    launch_time_max_s: float = Field(
+        default=30.0, gt=0, le=3600,
+        description="stall: the truck has not exceeded the stall speed this long after the start (planned stops aside) [s]",
+    )
+    rollback_speed_mps: float = Field(
+        default=0.5, gt=0, le=5, description="rollback: the truck moves backwards faster than this [m/s]"
+    )
+    lane_half_width_m: float = Field(
+        default=1.75, gt=0, le=20, description="off-road: lateral deviation from the reference line beyond this [m]"
+    )
+    spin_course_error_rad: float = Field(
+        default=0.8, gt=0, le=3.1, description="spin: course error (heading error + sideslip) beyond this [rad]"
+    )
+    time_max_s: float | None = Field(
+        default=None, gt=0,
+        description="time limit [s]; default: time_limit_factor x the planned trip time + 300 s",
+    )
+    time_limit_factor: float = Field(default=2.0, ge=1, le=100, description="see time_max_s [-]")
     record_precision: Literal["mixed", "float64"] = Field(
         default="mixed",
         description="result columns: running integrals, time, distance and SoC in float64 and the "

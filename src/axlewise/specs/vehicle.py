@@ -71,6 +71,9 @@ class BatterySpec(Spec):
 
     capacity_kwh: float = Field(gt=0, le=5000, description="usable capacity [kWh] (study: 400)")
     soc_initial: float = Field(default=0.8, ge=0, le=1)
+    soc_min: float = Field(
+        default=0.0, ge=0, lt=1, description="floor of the usable window: battery-empty when SoC reaches it [-]"
+    )
     efficiency_motoring: float = Field(default=0.96, gt=0, le=1, description="eta_mot, eq 2.4 [-]")
     efficiency_generating: float = Field(default=0.96, gt=0, le=1, description="eta_gen, eq 2.5 [-]")
 
