@@ -77,3 +77,16 @@ def test_cli_warns_and_exits_3_when_a_run_stops_early(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == EXIT_STOPPED_EARLY == 3
     assert "did not reach the route's end" in err and ("rollback" in err or "stall" in err)
+
+
+@pytest.mark.slow
+def test_a_500_km_trip_ends_battery_empty_where_the_usable_energy_runs_out():
+    # the study's 400 kWh pack from SoC 0.8: 320 kWh usable; the run must neither end at a fixed
+    # two-hour limit nor drive on with a negative SoC
+    road = _road(500e3, grade=0.0, speed_mps=80 / 3.6, start_mps=80 / 3.6)
+    r = aw.simulate("rigid-4x4", road, "plm", mu=0.8)
+    assert r.stop_reason == "battery-empty"
+    used_kwh = r.table["energy_battery_j"].iloc[-1] / 3.6e6
+    assert abs(used_kwh - 0.8 * 400.0) <= 0.01 * 320.0
+    assert 100e3 < r.metadata["stop_distance_m"] < 500e3
+    assert r.table["soc"].min() >= -1e-3
