@@ -37,9 +37,19 @@ class ProfileSpec(Spec):
     """Vertical profile statistics of a synthetic road."""
 
     grade_max: float = Field(gt=0, le=0.3, description="max |grade| (rise/run)")
+    grade_min: float | None = Field(
+        default=None, ge=-0.3, le=0.3,
+        description="lowest tangent grade; default -grade_max (rolling terrain); > 0 gives a sustained climb",
+    )
     tangent_min_m: float = Field(gt=0)
     tangent_max_m: float = Field(gt=0)
     vertical_curve_min_m: float = Field(gt=0)
+
+    @model_validator(mode="after")
+    def _grades(self) -> ProfileSpec:
+        if self.grade_min is not None and self.grade_min >= self.grade_max:
+            raise ValueError(f"grade_min ({self.grade_min:g}) must be below grade_max ({self.grade_max:g})")
+        return self
 
 
 class SpeedBandSpec(Spec):
@@ -111,7 +121,7 @@ class RouteDefinition(Spec):
                     a.radius_min_m, a.radius_max_m, a.straight_min_m, a.straight_max_m,
                     math.radians(a.arc_angle_min_deg), math.radians(a.arc_angle_max_deg), a.clothoid_factor,
                 ),
-                ProfileStats(p.grade_max, p.tangent_min_m, p.tangent_max_m, p.vertical_curve_min_m),
+                ProfileStats(p.grade_max, p.tangent_min_m, p.tangent_max_m, p.vertical_curve_min_m, p.grade_min),
                 SpeedStats(tuple(v.limits_kmh), v.band_min_m, v.band_max_m),
                 ds_m=self.ds_m,
                 description=self.description,

@@ -41,6 +41,7 @@ class ProfileStats:
     tangent_min_m: float
     tangent_max_m: float
     vertical_curve_min_m: float
+    grade_min: float | None = None  # None: -grade_max (rolling terrain)
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,10 @@ def _curvature_profile(s: np.ndarray, st: AlignmentStats, rng: np.random.Generat
 def _grade_profile(s: np.ndarray, st: ProfileStats, rng: np.random.Generator) -> np.ndarray:
     """Piecewise-linear grade: tangents of constant grade, linear grade change between them."""
     knots_s = [0.0]
-    g = rng.uniform(-0.5, 0.5) * st.grade_max
+    lo = -st.grade_max if st.grade_min is None else st.grade_min
+    rolling = st.grade_min is None
+    # the draws of a rolling profile are kept as they were (same seed, same road)
+    g = rng.uniform(-0.5, 0.5) * st.grade_max if rolling else rng.uniform(lo, st.grade_max)
     knots_g = [g]
     pos = 0.0
     length = s[-1]
@@ -92,8 +96,8 @@ def _grade_profile(s: np.ndarray, st: ProfileStats, rng: np.random.Generator) ->
         knots_s.append(pos)
         knots_g.append(g)
         # new grade; a uniform draw over the whole range gives realistic rolling terrain
-        g_new = rng.uniform(-1.0, 1.0) * st.grade_max
-        vc = st.vertical_curve_min_m * (0.5 + abs(g_new - g) / (2 * st.grade_max) * 1.5)
+        g_new = rng.uniform(-1.0, 1.0) * st.grade_max if rolling else rng.uniform(lo, st.grade_max)
+        vc = st.vertical_curve_min_m * (0.5 + abs(g_new - g) / (st.grade_max - lo) * 1.5)
         pos += vc
         knots_s.append(pos)
         knots_g.append(g_new)

@@ -87,3 +87,32 @@ def test_planner_stops(tmp_path):
     # decelerating at 1 m/s^2 from 20 m/s needs 200 m: 250 m before the stop the speed is 20
     assert np.interp(250.0, s, v) == pytest.approx(20.0)
     assert np.interp(400.0, s, v) == pytest.approx(np.sqrt(2 * 1.0 * 100.0))
+
+
+def test_mountain_route_climbs_through_hairpins_and_comes_back_down():
+    d = read_route_definition(data_dir("routes") / "mountain.toml")
+    r = aw.load_route("mountain")
+    st = route_statistics(r)
+    assert r.synthetic and r.turnaround_m is not None
+    assert st.length_m == pytest.approx(2 * d.length_m, rel=0.01)
+    assert 15.0 * (1 - 1e-9) <= st.radius_min_m <= 25.0  # hairpins
+    assert d.targets.curve_share_min <= st.curve_share <= d.targets.curve_share_max
+    assert st.speed_limits_kmh == (30.0, 40.0, 50.0)
+    # the outbound leg is a sustained climb of 8-10 %, the return leg the same descent
+    s0, s1 = r.turnaround_m
+    up = r.grade[r.s_m < s0]
+    down = r.grade[r.s_m > s1]
+    assert up.min() >= d.profile.grade_min - 1e-12 and up.max() <= d.profile.grade_max + 1e-12
+    assert down.max() <= -d.profile.grade_min + 1e-12 and down.min() >= -d.profile.grade_max - 1e-12
+    assert st.elevation_change_m == pytest.approx(0.0, abs=1e-9)
+    assert r.elevation_m.max() - r.elevation_m.min() > 0.08 * d.length_m
+
+
+def test_grade_min_must_be_below_grade_max(tmp_path):
+    from axlewise.errors import InputError
+
+    src = (data_dir("routes") / "mountain.toml").read_text().replace("grade_min = 0.08", "grade_min = 0.12")
+    p = tmp_path / "bad.toml"
+    p.write_text(src)
+    with pytest.raises(InputError, match="grade_min"):
+        aw.load_route(p)
