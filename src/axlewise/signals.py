@@ -9,7 +9,7 @@ else is derived from these tables:
   generated module :mod:`axlewise._layout`, which compiled code reads as constants;
 * the recorder :func:`axlewise.sim._recorder.record_row` (generated: one line per column);
 * column names, units and descriptions (:func:`axlewise.sim.columns.column_names`,
-  :func:`column_units`, ``docs/signals.md``).
+  :func:`column_signals`, ``docs/signals.md``).
 
 Adding a recorded signal touches one declaration here (its expression is the line that
 computes it) and, if it needs a new loop quantity, the line of the kernel that sets it. Then

@@ -41,34 +41,25 @@ AXLE_COLUMNS = tuple(s.name for s in _sig.COLUMNS_AXLE.signals)
 WHEEL_COLUMNS = tuple(s.name for s in _sig.COLUMNS_WHEEL.signals)
 
 
+def column_signals(n_axles: int) -> dict[str, object]:
+    """Every column name for ``n_axles`` axles, in recorder order, with its declared
+    :class:`~axlewise.signals.Signal` (unit, description)."""
+    out = {s.name: s for s in _sig.COLUMNS_VEHICLE.signals}
+    for i in range(n_axles):
+        out.update({s.name.format(k=i + 1): s for s in _sig.COLUMNS_AXLE.signals})
+    for w in range(2 * n_axles):
+        out.update({s.name.format(k=_sig.wheel_key(w)): s for s in _sig.COLUMNS_WHEEL.signals})
+    return out
+
+
 def column_names(n_axles: int) -> list[str]:
     """All column names for ``n_axles`` axles, in recorder order."""
-    names = list(GLOBAL_COLUMNS)
-    for i in range(n_axles):
-        names += [c.format(k=i + 1) for c in AXLE_COLUMNS]
-    for w in range(2 * n_axles):
-        names += [c.format(k=_sig.wheel_key(w)) for c in WHEEL_COLUMNS]
-    return names
+    return list(column_signals(n_axles))
 
 
 def column_units(n_axles: int) -> dict[str, str]:
     """Unit of every column (``"-"`` dimensionless, ``"code"`` enumerations and flags)."""
-    units = {s.name: s.unit for s in _sig.COLUMNS_VEHICLE.signals}
-    for i in range(n_axles):
-        units.update({s.name.format(k=i + 1): s.unit for s in _sig.COLUMNS_AXLE.signals})
-    for w in range(2 * n_axles):
-        units.update({s.name.format(k=_sig.wheel_key(w)): s.unit for s in _sig.COLUMNS_WHEEL.signals})
-    return units
-
-
-def column_descriptions(n_axles: int) -> dict[str, str]:
-    """Description of every column, from the declarations in :mod:`axlewise.signals`."""
-    out = {s.name: s.description for s in _sig.COLUMNS_VEHICLE.signals}
-    for i in range(n_axles):
-        out.update({s.name.format(k=i + 1): s.description for s in _sig.COLUMNS_AXLE.signals})
-    for w in range(2 * n_axles):
-        out.update({s.name.format(k=_sig.wheel_key(w)): s.description for s in _sig.COLUMNS_WHEEL.signals})
-    return out
+    return {name: s.unit for name, s in column_signals(n_axles).items()}
 
 
 def n_columns(n_axles: int) -> int:

@@ -75,7 +75,7 @@ def resolve_specs(
     if mu is not None:
         ov_sim["mu"] = mu
     if isinstance(vehicle, VehicleSpec):
-        veh = load_vehicle_from_spec(vehicle, ov_veh)
+        veh = override_vehicle(vehicle, ov_veh)
     else:
         veh = load_vehicle(vehicle, ov_veh)
     base_sim = (sim or SimSpec()).model_dump()
@@ -278,11 +278,6 @@ def compile_kernel() -> float:
     if marker is not None:
         marker.touch()
     return time.perf_counter() - t
-
-
-def load_vehicle_from_spec(spec: VehicleSpec, overrides: Mapping[str, Any]) -> VehicleSpec:
-    """Apply overrides to an in-memory spec (re-validated; same rules as a preset by name)."""
-    return override_vehicle(spec, overrides)
 
 
 def _versions() -> dict[str, str]:
