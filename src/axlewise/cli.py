@@ -21,6 +21,7 @@ from rich.table import Table
 
 from .errors import InputError, InputWarning, format_value
 from .specs.sim import MU_MAX
+from .units import KMH_PER_MPS
 
 #: exit code when every run finished but at least one did not reach the route's end
 EXIT_STOPPED_EARLY = 3
@@ -453,7 +454,7 @@ def show_vehicle(
                             "max_axle_speed_kmh": a.drive.machine.speed_max_radps
                             / a.drive.gear_ratio
                             * a.tyre.rolling_radius_m
-                            * 3.6
+                            * KMH_PER_MPS
                             if a.drive
                             else None,
                         }
@@ -542,7 +543,7 @@ def show_vehicle(
     row(
         "max axle speed [km/h]",
         lambda a: (
-            f"{a.drive.machine.speed_max_radps / a.drive.gear_ratio * a.tyre.rolling_radius_m * 3.6:.0f}"
+            f"{a.drive.machine.speed_max_radps / a.drive.gear_ratio * a.tyre.rolling_radius_m * KMH_PER_MPS:.0f}"
             if a.drive
             else "-"
         ),

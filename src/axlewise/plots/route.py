@@ -6,6 +6,8 @@ from pathlib import Path
 
 import matplotlib
 
+from ..units import KMH_PER_MPS
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
@@ -22,7 +24,7 @@ def plot_route(route, planned: tuple[np.ndarray, np.ndarray], path: str | Path) 
     ax_z = fig.add_subplot(gs[0, 1])
     ax_v = fig.add_subplot(gs[1, :])
     sc = ax_map.scatter(
-        route.x_m / 1e3, route.y_m / 1e3, c=route.speed_limit_mps * 3.6, s=2, cmap="viridis"
+        route.x_m / 1e3, route.y_m / 1e3, c=route.speed_limit_mps * KMH_PER_MPS, s=2, cmap="viridis"
     )
     ax_map.plot(route.x_m[0] / 1e3, route.y_m[0] / 1e3, "k^", label="start")
     ax_map.set_aspect("equal", adjustable="datalim")
@@ -39,9 +41,13 @@ def plot_route(route, planned: tuple[np.ndarray, np.ndarray], path: str | Path) 
     ax_z2.set_ylabel("grade [%]", color="grey")
     ax_z.set_title("elevation and grade")
     ax_v.plot(
-        route.s_m / 1e3, route.speed_limit_mps * 3.6, label="speed limit", color="tab:red", lw=1.2
+        route.s_m / 1e3,
+        route.speed_limit_mps * KMH_PER_MPS,
+        label="speed limit",
+        color="tab:red",
+        lw=1.2,
     )
-    ax_v.plot(s_plan / 1e3, v_plan * 3.6, label="planned speed", color="tab:blue", lw=1.0)
+    ax_v.plot(s_plan / 1e3, v_plan * KMH_PER_MPS, label="planned speed", color="tab:blue", lw=1.0)
     ax_k = ax_v.twinx()
     ax_k.plot(route.s_m / 1e3, route.curvature_1pm * 1e3, color="tab:green", lw=0.5, alpha=0.5)
     ax_k.set_ylabel("curvature [1/km]", color="tab:green")

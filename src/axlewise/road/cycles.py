@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, warn_input
+from ..units import KMH_PER_MPS
 from .route import Route, integrate_elevation
 
 #: column names recognised for each quantity (first match wins); the factor converts to SI
@@ -34,8 +35,8 @@ TIME_COLUMNS = {"time_s": 1.0, "cycSecs": 1.0, "time_seconds": 1.0, "t_s": 1.0}
 SPEED_COLUMNS = {
     "speed_mps": 1.0,
     "cycMps": 1.0,
-    "speed_kmh": 1 / 3.6,
-    "cycKph": 1 / 3.6,
+    "speed_kmh": 1 / KMH_PER_MPS,
+    "cycKph": 1 / KMH_PER_MPS,
     "speed_mph": 0.44704,
     "cycMph": 0.44704,
 }
@@ -123,7 +124,7 @@ def time_cycle_route(
     s_k = s_t[moving]
     n = max(2, int(np.ceil(length / ds_m)) + 1)
     s = np.linspace(0.0, length, n)
-    v_lim = np.maximum(np.interp(s, s_k, v[moving]), min_speed_limit_kmh / 3.6)
+    v_lim = np.maximum(np.interp(s, s_k, v[moving]), min_speed_limit_kmh / KMH_PER_MPS)
     if elevation_m is not None:
         z = np.interp(s, s_k, np.asarray(elevation_m, dtype=np.float64)[moving])
         g = np.gradient(z, s)
@@ -140,10 +141,10 @@ def time_cycle_route(
     else:
         g = np.zeros(n)
         z = np.zeros(n)
-    if v.max() > 130 / 3.6:
+    if v.max() > 130 / KMH_PER_MPS:
         i = int(np.argmax(v))
         warn_input(
-            f"speed {v[i]:g} m/s is {3.6 * v[i]:.0f} km/h, above 130 km/h: km/h in an m/s column?",
+            f"speed {v[i]:g} m/s is {KMH_PER_MPS * v[i]:.0f} km/h, above 130 km/h: km/h in an m/s column?",
             source=source,
             line=line_of(i),
             location="speed",

@@ -8,13 +8,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, warn_input
+from ..units import KMH_PER_MPS
 from .route import Route, integrate_elevation
 
 EARTH_RADIUS_M = 6_371_000.0  # mean Earth radius (IUGG)
 
 # plausibility: allowed, but more likely a unit mix-up or a typo than a real road (InputWarning)
 #: a speed limit above this in an m/s column is probably km/h [m/s] (130 km/h)
-PLAUSIBLE_SPEED_LIMIT_MPS = 130.0 / 3.6
+PLAUSIBLE_SPEED_LIMIT_MPS = 130.0 / KMH_PER_MPS
 #: a route shorter than this is probably s_m written in km [m]
 PLAUSIBLE_LENGTH_MIN_M = 50.0
 #: grades steeper than this are beyond any public road [-] (25 %)
@@ -263,7 +264,7 @@ def read_route_csv(
             )
         z = integrate_elevation(s, grade)
     sp = need(("speed_limit_mps",), ("speed_limit_kmh",))
-    v = column(sp[0]) / (3.6 if sp[0] == "speed_limit_kmh" else 1.0)
+    v = column(sp[0]) / (KMH_PER_MPS if sp[0] == "speed_limit_kmh" else 1.0)
     if np.any(v <= 0):
         i = int(np.flatnonzero(v <= 0)[0])
         raise InputError(
@@ -276,7 +277,7 @@ def read_route_csv(
     if sp[0] == "speed_limit_mps" and np.any(v > PLAUSIBLE_SPEED_LIMIT_MPS):
         i = int(np.argmax(v))
         warn_input(
-            f"speed limit {v[i]:g} m/s is {3.6 * v[i]:.0f} km/h, above 130 km/h: km/h in an m/s column?",
+            f"speed limit {v[i]:g} m/s is {KMH_PER_MPS * v[i]:.0f} km/h, above 130 km/h: km/h in an m/s column?",
             source=path,
             line=i + 2,
             location=sp[0],
@@ -431,7 +432,7 @@ def read_vdri(path: Path, name: str | None = None, ds_m: float = 1.0) -> Route:
         t_rows, v_kmh, g_pct, _ = read_vdri_table(path, first="t")
         return time_cycle_route(
             t_rows,
-            v_kmh / 3.6,
+            v_kmh / KMH_PER_MPS,
             grade=g_pct / 100.0,
             name=name or path.stem,
             source=str(path),
@@ -472,7 +473,7 @@ def read_vdri(path: Path, name: str | None = None, ds_m: float = 1.0) -> Route:
         curvature_1pm=np.zeros(n),
         elevation_m=z,
         grade=grade,
-        speed_limit_mps=v_fill[idx] / 3.6,
+        speed_limit_mps=v_fill[idx] / KMH_PER_MPS,
         stops_s_m=s_rows[stop_mask],
         stops_duration_s=stop_rows[stop_mask],
         source=str(path),
@@ -546,7 +547,7 @@ def read_gpx(
         elevation_m=ele_s,
         grade=grade,
         elevation_raw_m=ele,
-        speed_limit_mps=np.full(s.size, speed_limit_kmh / 3.6),
+        speed_limit_mps=np.full(s.size, speed_limit_kmh / KMH_PER_MPS),
         x_m=x,
         y_m=y,
         heading_rad=heading,

@@ -33,6 +33,7 @@ from xml.parsers import expat
 import numpy as np
 
 from ..errors import InputError, warn_input
+from ..units import KMH_PER_MPS
 from .route import Route
 
 #: Gauss-Legendre nodes and weights on [0, 1] (10 points: exact for polynomials of degree 19)
@@ -41,7 +42,7 @@ _GL_X = 0.5 * (_GL_X + 1.0)
 _GL_W = 0.5 * _GL_W
 #: largest heading change [rad] inside one quadrature interval (the rule's error is ~(0.5)^20/20!)
 _MAX_TURN_PER_INTERVAL_RAD = 0.5
-_SPEED_UNITS = {"m/s": 1.0, "km/h": 1 / 3.6, "mph": 0.44704}
+_SPEED_UNITS = {"m/s": 1.0, "km/h": 1 / KMH_PER_MPS, "mph": 0.44704}
 DRIVING_LANE_TYPES = frozenset({"driving"})
 
 
@@ -863,7 +864,7 @@ def chain_route(
     name: str | None = None,
 ) -> Route:
     """The route driving ``chain`` (road id, forward) end to end."""
-    default = speed_limit_kmh / 3.6
+    default = speed_limit_kmh / KMH_PER_MPS
     parts: dict[str, list[np.ndarray]] = {
         k: [] for k in ("s", "x", "y", "heading", "kappa", "z", "grade", "v")
     }

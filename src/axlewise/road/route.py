@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..specs.sim import MU_MAX
+from ..units import KMH_PER_MPS
 
 
 def integrate_heading_xy(
@@ -293,7 +294,9 @@ class Route:
         )
 
     def mirrored(
-        self, turnaround_radius_m: float | None = 12.0, turnaround_speed_mps: float = 15 / 3.6
+        self,
+        turnaround_radius_m: float | None = 12.0,
+        turnaround_speed_mps: float = 15 / KMH_PER_MPS,
     ) -> Route:
         """Outbound leg + return leg on the same road (study §3.2).
 

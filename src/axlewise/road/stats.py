@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..units import KMH_PER_MPS
 from .route import Route
 
 CURVE_CURVATURE_1PM = 1.0 / 5000.0  # |kappa| above this counts as "in a curve" (R < 5 km)
@@ -76,7 +77,7 @@ def route_statistics(route: Route) -> RouteStatistics:
         road = (s <= a) | (s > b)
     in_curve = (np.abs(k) > CURVE_CURVATURE_1PM) & road
     kmax = float(np.max(np.abs(k[road])))
-    vk = np.round(route.speed_limit_mps[road] * 3.6, 3)
+    vk = np.round(route.speed_limit_mps[road] * KMH_PER_MPS, 3)
     w_road = w[road]
     limits = np.unique(vk)
     shares = tuple(float(w_road[vk == v].sum() / w_road.sum()) for v in limits)

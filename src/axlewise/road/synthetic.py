@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..units import KMH_PER_MPS
 from .route import Route, integrate_elevation
 
 
@@ -150,7 +151,7 @@ def _speed_profile(s: np.ndarray, st: SpeedStats, rng: np.random.Generator) -> n
         prev = val
         i += 1
     v[s >= length] = prev if prev is not None else limits[0]
-    return v / 3.6
+    return v / KMH_PER_MPS
 
 
 def generate_route(

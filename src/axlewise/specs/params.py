@@ -22,6 +22,7 @@ from typing import Literal
 from pydantic import Field, ValidationError
 
 from ..errors import InputError
+from ..units import KMH_PER_MPS
 from .base import Spec
 from .machine import MachineSpec
 from .sim import DriverSpec
@@ -171,7 +172,7 @@ def apply_parameter_set_driver(
     ps = params if isinstance(params, ParameterSetSpec) else load_parameter_set(params)
     if driver.speed_max_mps is not None or ps.speed_limiter_kmh is None:
         return driver
-    return driver.model_copy(update={"speed_max_mps": ps.speed_limiter_kmh / 3.6})
+    return driver.model_copy(update={"speed_max_mps": ps.speed_limiter_kmh / KMH_PER_MPS})
 
 
 def parameter_set_rows(params: str | Path | ParameterSetSpec) -> list[tuple[str, str, str]]:

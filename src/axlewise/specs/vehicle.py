@@ -6,6 +6,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
+from ..units import J_PER_KWH
 from .base import Spec
 from .machine import MachineSpec
 from .tyre import TyreSpec
@@ -130,7 +131,7 @@ class BatterySpec(Spec):
     @property
     def capacity_j(self) -> float:
         """Usable capacity [J]."""
-        return self.capacity_kwh * 3.6e6
+        return self.capacity_kwh * J_PER_KWH
 
 
 class ChassisControlSpec(Spec):
