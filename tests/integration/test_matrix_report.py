@@ -281,6 +281,38 @@ def test_sweep_axes_are_the_numeric_overrides_with_three_values():
     assert "mass_kg" not in sweep_axes(df)
 
 
+def test_cases_split_by_top_level_overrides_too():
+    from axlewise.experiments.outputs import _cases
+
+    rows = [
+        {
+            "key": f"{m}{p}",
+            "block": "main",
+            "vehicle": "v",
+            "route": "r",
+            "strategy": s,
+            "mu": 0.4,
+            "mass_kg": m,
+            "sim.params": p,
+            "strategy.u_max": 0.5,
+            "stop_reason": "distance",
+            "normalised_energy": 0.01,
+        }
+        for m in (20000, 30000)
+        for p in ("study", "calibrated")
+        for s in ("efu", "plm")
+    ]
+    cases = _cases(pd.DataFrame(rows))
+    # one case per (mass, params); the strategy parameter and the metrics never split
+    assert [label for label, _ in cases] == [
+        "main, mass_kg=20000, sim.params=study",
+        "main, mass_kg=20000, sim.params=calibrated",
+        "main, mass_kg=30000, sim.params=study",
+        "main, mass_kg=30000, sim.params=calibrated",
+    ]
+    assert all(len(sub) == 2 for _, sub in cases)
+
+
 def test_sweep_panels_a_line_per_strategy_and_panels_wrap():
     from axlewise.plots import matrix as mp
 

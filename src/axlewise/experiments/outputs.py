@@ -104,7 +104,7 @@ def _slug(text: str) -> str:
 
 def _cases(df: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
     """Split by block and by the values of the override axes (figures compare within a case)."""
-    extra = [c for c in df.columns if c not in INPUT_COLUMNS and ("." in c or "[" in c)]
+    extra = _override_axes(df)
     # a strategy parameter is compared within a case (the Pareto sweep), not split into cases
     extra = [c for c in extra if c in df.columns and not c.startswith("strategy.")]
     keys = ["block", *extra]
@@ -119,7 +119,10 @@ def _cases(df: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
 
 
 def _override_axes(df: pd.DataFrame) -> list[str]:
-    return [c for c in df.columns if c not in INPUT_COLUMNS and ("." in c or "[" in c)]
+    """The override columns of a summary: dotted or indexed ones (``sim.params``,
+    ``axles[1].tyre``) and the top-level vehicle fields (``mass_kg``)."""
+    top = _top_level_overrides(df)
+    return [c for c in df.columns if c not in INPUT_COLUMNS and ("." in c or "[" in c or c in top)]
 
 
 #: how many distinct values a numeric override axis needs for its own sweep figure
@@ -171,8 +174,7 @@ def _sweep_figures(ok: pd.DataFrame, fig_dir: Path, which: str) -> list[tuple[st
 
     figs: list[tuple[str, Path]] = []
     for axis in sweep_axes(ok):
-        others = [c for c in _override_axes(ok) + sorted(_top_level_overrides(ok)) if c != axis]
-        others = list(dict.fromkeys(others))
+        others = [c for c in _override_axes(ok) if c != axis]
         keys = ["block", *others] if "block" in ok.columns else others
         groups = ok.groupby(keys, sort=False, dropna=False) if keys else [((), ok)]
         for vals, sub in groups:
