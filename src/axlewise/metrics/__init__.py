@@ -26,7 +26,7 @@ from .onroad import (
     turnaround_window_m,
     tyre_utilisation,
 )
-from .slip import wheel_slip_figures
+from .slip import slip_energy_shares, wheel_slip_figures
 from .stability import (
     axle_groups,
     axle_index,
@@ -271,6 +271,14 @@ def _register_builtins() -> None:
             M("hill_hold_time_s", "hill hold active", "s"),
         ],
     )
+    group(
+        slip_energy_shares,
+        [
+            M("slip_long_share_traction", "long. slip energy / traction work, driving", "-", ".4f"),
+            M("slip_long_share_work", "long. slip energy / all wheel work", "-", ".4f"),
+            M("slip_long_per_traction", "all long. slip energy / traction work", "-", ".4f"),
+        ],
+    )
     _registry.register(
         M(
             "closure_error",
@@ -328,5 +336,6 @@ __all__ = [
     "time_weighted_percentile_curve",
     "wheel_lateral_limit_n",
     "wheel_margins_n",
+    "slip_energy_shares",
     "wheel_slip_figures",
 ]

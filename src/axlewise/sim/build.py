@@ -81,6 +81,7 @@ class ControlParams(NamedTuple):
     rolling_radius_m: np.ndarray
     # grip: friction rows per wheel, wheel-slip control (ABS, traction / drag-torque control), hill hold
     grip_wheel: bool
+    creep_aware: bool  # sim.allocation_creep: the tyres' creep loss in the allocation's objective
     abs_on: bool
     tcs_on: bool
     slip_target_fixed: float
@@ -216,6 +217,7 @@ def build_control_params(
         drag_area_m2=float(vehicle.drag_coefficient * vehicle.frontal_area_m2),
         rolling_radius_m=np.array([a.tyre.rolling_radius_m for a in vehicle.axles]),
         grip_wheel=sim.allocation_friction == "wheel",
+        creep_aware=bool(sim.allocation_creep),
         abs_on=bool(sc.abs_enabled),
         tcs_on=bool(sc.tcs_enabled),
         slip_target_fixed=float(sc.slip_target or 0.0),

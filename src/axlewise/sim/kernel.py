@@ -91,7 +91,12 @@ from .._layout import (
     X_TQ_SCALE,
     X_TRANS,
 )
-from ..control.allocation.build import apply_wheel_rows, fill_problem, split_axle_brake
+from ..control.allocation.build import (
+    apply_wheel_rows,
+    creep_coefficient,
+    fill_problem,
+    split_axle_brake,
+)
 from ..control.allocation.dispatch import allocate_builtin
 from ..control.allocation.problem import SUM_DELIVERED_N, SUM_UNMET_N
 from ..control.driver import (
@@ -139,7 +144,7 @@ from ..vehicle.layout import (
     out_wheel,
 )
 from ..vehicle.plant import plant_step
-from ..vehicle.tyre import C_PEX4, mf_peak_x
+from ..vehicle.tyre import C_PEX4, mf_peak_x, mf_slip_stiffness
 from ._recorder import record_row
 
 # Called every controller step with NamedTuples of ~45 arrays: inlined copies of the same
@@ -290,6 +295,11 @@ def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, 
                 k_b *= ctrl.slip_target_factor
             axle_state[i, X_KT_L + side] = k_t
             axle_state[i, X_KB_L + side] = k_b
+        if ctrl.creep_aware:
+            # the tyres' creep loss k (x + y)^2 in the allocation's objective (creep.py, C1)
+            k_l = nt * mf_slip_stiffness(mf, i, axle_state[i, X_FZ_L] / nt)
+            k_r = nt * mf_slip_stiffness(mf, i, axle_state[i, X_FZ_L + 1] / nt)
+            prob.creep_w_per_n2[i] = creep_coefficient(prob.axle_speed_mps[i], k_l, k_r)
         if ctrl.grip_wheel:
             # friction rows per wheel: the axle's total within the sum of its wheels' circles, and
             # the machine's share (split equally by the open differential) within twice the

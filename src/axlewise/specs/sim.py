@@ -90,6 +90,11 @@ class SimSpec(Spec):
         "circle at the tyre's peak, machine share <= 2 x the weaker wheel through the open differential, "
         "brakes per wheel) or 'axle' (the study's per-axle rows sqrt((mu Fz)^2 - Fy^2), brakes split equally)",
     )
+    allocation_creep: bool = Field(
+        default=False,
+        description="add the tyres' creep loss v Fx^2 / K_x (slip stiffness at each wheel's load, linear "
+        "range) to the loss plm/ilplm/ilplm-exact minimise; false = the study's objective",
+    )
     plant_dt_s: float = Field(default=0.002, gt=0, le=0.01, description="fixed plant step [s]")
     controller_rate_hz: float = Field(default=100.0, gt=0, le=2000)
     record_rate_hz: float = Field(default=10.0, gt=0, le=1000)

@@ -342,6 +342,27 @@ def mf_peak_x(mf, row, fz_n, mu_scale, side):
     return dx, k
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def mf_slip_stiffness(mf, row, fz_n):
+    """Longitudinal slip stiffness dFx/dkappa at zero slip of one tyre [N] (Pacejka 2012 eq 4.E15).
+
+    ``K_x = Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz) LKX`` with the load change ``dfz``; independent of
+    the road friction (the MF scales only the peak with mu). Rows of :func:`pack_mf`, 2-D
+    ``mf``; 0 for no load.
+    """
+    if fz_n <= 0.0:
+        return 0.0
+    fz0 = mf[row, C_FZ0]
+    dfz = (fz_n - fz0) / fz0
+    k = (
+        fz_n
+        * (mf[row, C_PKX1] + mf[row, C_PKX2] * dfz)
+        * math.exp(mf[row, C_PKX3] * dfz)
+        * mf[row, C_LKX]
+    )
+    return max(k, 0.0)
+
+
 @njit(cache=True, error_model="numpy")
 def cornering_stiffness(cf, fz_n):
     """Cornering stiffness dFy/dalpha at zero slip of one tyre [N/rad] (gamma = 0).

@@ -122,6 +122,7 @@ def build_problem(
     mu: float,
     force_request_n: float,
     brake_loss_a_w_per_n2: float = BRAKE_LOSS_A_W_PER_N2,
+    creep: bool = False,
 ) -> AllocationProblem:
     """The allocation problem of ``vehicle`` in its current state.
 
@@ -141,6 +142,9 @@ def build_problem(
         Total longitudinal force request [N].
     brake_loss_a_w_per_n2
         Brake regulariser a_brk [W/N^2] (study §4.1.1: about 1e-5).
+    creep
+        Add the tyres' creep loss to the objective (:func:`axle_creep_w_per_n2`;
+        ``sim.allocation_creep`` in the simulation).
     """
     from axlewise.powertrain import DriveUnit
 
@@ -182,6 +186,7 @@ def build_problem(
         force_request_n=force_request_n,
         axle_fz_n=fz,
         axle_fy_n=fy,
+        creep_w_per_n2=axle_creep_w_per_n2(vehicle, v, fz) if creep else None,
         source=f"vehicle {vehicle.name}",
     )
 
@@ -242,6 +247,50 @@ def fill_problem(
         prob.friction_limit_n[i] = np.sqrt(max(fx_lim * fx_lim - fy * fy, 0.0))  # eq 4.7, per axle
         prob.axle_fz_n[i] = fz
         prob.axle_fy_n[i] = abs(fy)
+
+
+@njit(cache=True, inline="always")
+def creep_coefficient(axle_speed_mps, k_left_n, k_right_n):
+    """Creep-loss coefficient of an axle [W/N^2] (docs/allocation.md, "Creep-aware loss", C1).
+
+    A wheel end transmitting ``F`` creeps at ``kappa = F / K`` (linear range), losing
+    ``v F^2 / K``; with the axle's force ``s`` split equally (open differential) the axle loses
+    ``k s^2``, ``k = v / 4 (1 / K_left + 1 / K_right)``. A wheel end without slip stiffness (no
+    load: its friction row is 0 as well) adds nothing.
+
+    Parameters
+    ----------
+    axle_speed_mps : float
+        Axle speed [m/s], >= 0.
+    k_left_n, k_right_n : float
+        Slip stiffness dFx/dkappa of the left and right wheel end (all its tyres) [N], >= 0.
+    """
+    inv = 0.0
+    if k_left_n > 0.0:
+        inv += 1.0 / k_left_n
+    if k_right_n > 0.0:
+        inv += 1.0 / k_right_n
+    return 0.25 * max(axle_speed_mps, 0.0) * inv
+
+
+def axle_creep_w_per_n2(vehicle: VehicleSpec, axle_speed_mps, axle_fz_n) -> np.ndarray:
+    """Creep-loss coefficients of ``vehicle``'s axles [W/N^2] (:func:`creep_coefficient`).
+
+    Each wheel end carries half its axle's load (no lateral load transfer) over its tyres; the
+    slip stiffness is the tyre's Magic Formula K_x at that load.
+    """
+    from ...vehicle.tyre import mf_slip_stiffness, pack_mf
+
+    n = vehicle.n_axles
+    v = _per_axle(axle_speed_mps, n, "axle_speed_mps", minimum=0.0)
+    fz = _per_axle(axle_fz_n, n, "axle_fz_n", minimum=0.0)
+    out = np.zeros(n)
+    for i, axle in enumerate(vehicle.axles):
+        nt = 2 if axle.dual_tyres else 1
+        mf = pack_mf(axle.tyre).reshape(1, -1)
+        k_end = nt * float(mf_slip_stiffness(mf, 0, 0.5 * fz[i] / nt))
+        out[i] = float(creep_coefficient(v[i], k_end, k_end))
+    return out
 
 
 @njit(cache=True, inline="always")

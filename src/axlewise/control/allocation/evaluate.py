@@ -17,6 +17,7 @@ from .problem import (
     STATUS_OPTIMAL,
     STATUS_SATURATED,
     SUM_BRAKE_LOSS_W,
+    SUM_CREEP_LOSS_W,
     SUM_DELIVERED_N,
     SUM_EM_IDLE_LOSS_W,
     SUM_EM_LOAD_LOSS_W,
@@ -61,12 +62,15 @@ def em_loss_w(prob, i, x, on):
 
 @njit(cache=True)
 def objective_w(prob, em_mask, x, y):
-    """Loss objective incl. idle losses and the brake regulariser [W] (eq 4.1 + c terms, §4.2)."""
+    """Loss objective incl. idle losses, the brake regulariser and tyre creep [W] (eq 4.1 + c terms, §4.2)."""
     j = 0.0
     for i in range(x.shape[0]):
         j += em_loss_w(prob, i, x[i], (em_mask >> i) & 1)
         # brake heat -v y (eq 2.6 at the ground) + the study's regulariser a_brk y^2 (§4.1.1)
         j += (prob.brake_loss_a_w_per_n2[i] * y[i] - prob.axle_speed_mps[i]) * y[i]
+        # the tyres' creep loss k (x + y)^2 (0 unless the creep-aware loss is on)
+        s = x[i] + y[i]
+        j += prob.creep_w_per_n2[i] * s * s
     return j
 
 
@@ -88,6 +92,7 @@ def finish(prob, request_n, em_mask, x, y, out):
     idle = 0.0
     brake = 0.0
     reg = 0.0
+    creep = 0.0
     delivered = 0.0
     cap_hi = 0.0
     cap_lo = 0.0
@@ -111,6 +116,7 @@ def finish(prob, request_n, em_mask, x, y, out):
         out.brake_loss_w[i] = lb
         brake += lb
         reg += prob.brake_loss_a_w_per_n2[i] * yi * yi
+        creep += prob.creep_w_per_n2[i] * (xi + yi) * (xi + yi)
         delivered += xi + yi
         cap_hi += prob.em_force_max_n[i]
         cap_lo += prob.em_force_min_n[i] + bmin
@@ -145,11 +151,12 @@ def finish(prob, request_n, em_mask, x, y, out):
     else:
         status = STATUS_INFEASIBLE
     sm = out.summary
-    sm[SUM_TOTAL_LOSS_W] = load + idle + brake
+    sm[SUM_TOTAL_LOSS_W] = load + idle + brake + creep
     sm[SUM_EM_LOAD_LOSS_W] = load
     sm[SUM_EM_IDLE_LOSS_W] = idle
     sm[SUM_BRAKE_LOSS_W] = brake
-    sm[SUM_OBJECTIVE_W] = load + idle + brake + reg
+    sm[SUM_OBJECTIVE_W] = load + idle + brake + creep + reg
+    sm[SUM_CREEP_LOSS_W] = creep
     sm[SUM_DELIVERED_N] = delivered
     sm[SUM_UNMET_N] = unmet
     sm[SUM_STATUS] = status

@@ -2,7 +2,7 @@
 
 Calling a compiled strategy with its NamedTuple arguments from Python costs several
 microseconds of argument typing. :class:`Allocator` keeps everything preallocated and calls a
-thin compiled wrapper with a packed problem (one ``(12, n)`` array, rows in
+thin compiled wrapper with a packed problem (one ``(13, n)`` array, rows in
 ``ProblemArrays._fields`` order), which brings a call from Python below a microsecond or two.
 """
 
@@ -52,6 +52,7 @@ def _views(packed, buf, out_i):
         packed[9],
         packed[10],
         packed[11],
+        packed[12],
     )
     out = AllocationArrays(
         out_f[0],
@@ -136,7 +137,7 @@ PACKED = {
 
 
 def pack(problem: AllocationProblem) -> np.ndarray:
-    """The ``(12, n)`` packed array of a problem (rows in ``ProblemArrays._fields`` order)."""
+    """The ``(13, n)`` packed array of a problem (rows in ``ProblemArrays._fields`` order)."""
     return np.ascontiguousarray(
         np.stack([np.asarray(getattr(problem, f), dtype=np.float64) for f in ProblemArrays._fields])
     )

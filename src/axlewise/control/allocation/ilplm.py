@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .creep import solve_loss
 from .evaluate import finish, machine_mask, objective_w, request_tolerance_n
 from .problem import (
     PARAM_CRUISE_MASK,
@@ -19,7 +20,6 @@ from .problem import (
     STATE_MASK,
     STATE_SWITCH_TIME0,
 )
-from .qp import solve_masked
 
 
 @njit(cache=True)
@@ -64,7 +64,7 @@ def _keep(out):
 @njit(cache=True)
 def _try(prob, request_n, em_mask, brake_mask, out, best_j, best_em):
     """Solve one configuration; keep it (in ``out``) if it delivers and is cheaper."""
-    delivered = solve_masked(prob, request_n, em_mask, brake_mask, out.work, out.work_x, out.work_y)
+    delivered = solve_loss(prob, request_n, em_mask, brake_mask, out.work, out.work_x, out.work_y)
     if abs(request_n - delivered) > request_tolerance_n(request_n):
         return best_j, best_em
     j = objective_w(prob, em_mask, out.work_x, out.work_y)
@@ -112,7 +112,7 @@ def _study(prob, request_n, params, out):
 def _plm_all(prob, request_n, out):
     """Step 3 of Fig 4.2: full PLM (every machine on, every brake), written into ``out``."""
     everything = (1 << prob.em_force_min_n.shape[0]) - 1
-    solve_masked(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
+    solve_loss(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
     return finish(prob, request_n, everything, out.work_x, out.work_y, out)
 
 
@@ -230,7 +230,7 @@ def ilplm(prob, request_n, time_s, params, state, out):
         return finish(prob, request_n, best_em, out.em_force_n, out.brake_force_n, out)
     everything = (1 << prob.em_force_min_n.shape[0]) - 1
     # a request some subset delivers is delivered by all actuators, so no delivery check
-    solve_masked(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
+    solve_loss(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
     j = objective_w(prob, everything, out.work_x, out.work_y)
     if j < best_j - PLM_TIE_REL * max(abs(best_j), 1.0):
         return finish(prob, request_n, everything, out.work_x, out.work_y, out)
@@ -284,7 +284,7 @@ def ilplm_exact(prob, request_n, time_s, params, state, out):
     c_j = np.inf
     sub = mm
     while True:
-        delivered = solve_masked(prob, request_n, sub, everything, out.work, out.work_x, out.work_y)
+        delivered = solve_loss(prob, request_n, sub, everything, out.work, out.work_x, out.work_y)
         u = abs(request_n - delivered)
         j = objective_w(prob, sub, out.work_x, out.work_y)
         if (g_mask < 0) | _better(u, j, g_u, g_j, tol):
@@ -320,5 +320,5 @@ def ilplm_exact(prob, request_n, time_s, params, state, out):
     state[STATE_MASK] = float(chosen)
     if chosen == g_mask:  # kept during the enumeration; finish works in place
         return finish(prob, request_n, chosen, out.em_force_n, out.brake_force_n, out)
-    solve_masked(prob, request_n, chosen, everything, out.work, out.work_x, out.work_y)
+    solve_loss(prob, request_n, chosen, everything, out.work, out.work_x, out.work_y)
     return finish(prob, request_n, chosen, out.work_x, out.work_y, out)

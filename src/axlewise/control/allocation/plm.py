@@ -1,11 +1,12 @@
-"""``plm``: power-loss minimisation, study §4.1 (eq 4.1-4.23), solved exactly by :mod:`.qp`."""
+"""``plm``: power-loss minimisation, study §4.1 (eq 4.1-4.23), solved exactly by :mod:`.qp`
+(by :mod:`.creep` when the problem carries creep coefficients)."""
 
 from __future__ import annotations
 
 from numba import njit
 
+from .creep import solve_loss
 from .evaluate import finish
-from .qp import solve_masked
 
 
 @njit(cache=True)
@@ -24,5 +25,5 @@ def plm(prob, request_n, time_s, params, state, out):
     """
     n = prob.em_force_min_n.shape[0]
     everything = (1 << n) - 1
-    solve_masked(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
+    solve_loss(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
     return finish(prob, request_n, everything, out.work_x, out.work_y, out)

@@ -8,6 +8,9 @@ One allocation problem (study eq 4.1-4.23, generalised to any axle topology) has
                em_min_i <= x_i <= em_max_i,   brk_min_i <= y_i <= 0               (eq 4.2/4.3)
                -h_i <= x_i + y_i <= h_i                                          (eq 4.4)
 
+plus, when ``creep_w_per_n2`` is non-zero (``sim.allocation_creep``), the tyres' creep loss
+``sum_i k_i (x_i + y_i)^2`` (docs/allocation.md, "Creep-aware loss").
+
 Python users build an :class:`AllocationProblem` (a validated dataclass); compiled code works on
 :class:`ProblemArrays` (a NamedTuple of float64 arrays) and writes into :class:`AllocationArrays`.
 """
@@ -60,7 +63,8 @@ SUM_OBJECTIVE_W = 4  # total loss + brake regulariser sum a_brk y^2 (what the op
 SUM_DELIVERED_N = 5
 SUM_UNMET_N = 6
 SUM_STATUS = 7
-SUMMARY_SIZE = 8
+SUM_CREEP_LOSS_W = 8  # sum of k (x + y)^2: the tyres' creep loss (0 unless creep_w_per_n2 is set)
+SUMMARY_SIZE = 9
 
 # --------------------------------------------------------------------------- strategy params / state
 PARAM_MIN_DWELL_S = 0  # ilplm-exact: minimum time between two switches of one machine [s]
@@ -98,6 +102,7 @@ class ProblemArrays(NamedTuple):
     friction_limit_n: np.ndarray
     axle_fz_n: np.ndarray
     axle_fy_n: np.ndarray
+    creep_w_per_n2: np.ndarray  # tyre creep loss k_i (x_i + y_i)^2 [W/N^2]; 0 = not modelled
 
 
 class AllocationArrays(NamedTuple):
@@ -262,6 +267,11 @@ class AllocationProblem:
         Lateral axle forces [N] (sign irrelevant), used only by the safety-aware strategies: an
         axle's tyre utilisation is ``sqrt((x + y)^2 + Fy^2) / sqrt(h^2 + Fy^2)`` (with the study's
         rows ``sqrt(Fx^2 + Fy^2) / (mu Fz)``, see docs/allocation.md). Optional: default 0.
+    creep_w_per_n2
+        Creep-loss coefficient k_i >= 0 of each axle [W/N^2]: the tyres' longitudinal slip loss
+        ``k_i (x_i + y_i)^2``, ``k_i = v_i / 4 (1/K_left + 1/K_right)`` with K the wheel ends'
+        slip stiffness (see :func:`~.build.creep_coefficient`); added to the objective every
+        loss-minimising strategy minimises. Optional: default 0 (the study's objective).
     """
 
     em_force_min_n: np.ndarray
@@ -277,6 +287,7 @@ class AllocationProblem:
     force_request_n: float
     axle_fz_n: np.ndarray | None = field(default=None)
     axle_fy_n: np.ndarray | None = field(default=None)
+    creep_w_per_n2: np.ndarray | None = field(default=None)
     source: str = field(default="allocation problem", compare=False)
 
     def __post_init__(self) -> None:
@@ -341,6 +352,20 @@ class AllocationProblem:
             fy = np.abs(fy)
         fy.flags.writeable = False
         object.__setattr__(self, "axle_fy_n", fy)
+        k = self.creep_w_per_n2
+        if k is None:
+            k = np.zeros(n)
+        else:
+            k = np.array(k, dtype=np.float64).reshape(-1)
+            if k.size != n or not np.all(np.isfinite(k)) or np.any(k < 0):
+                raise InputError(
+                    "needs one finite value >= 0 W/N^2 per axle",
+                    source=self.source,
+                    location="creep_w_per_n2",
+                    value=k.tolist(),
+                )
+        k.flags.writeable = False
+        object.__setattr__(self, "creep_w_per_n2", k)
         req = self.force_request_n
         if not isinstance(req, int | float | np.floating | np.integer) or not math.isfinite(
             float(req)
@@ -404,7 +429,10 @@ class AllocationProblem:
 
     def with_request(self, force_request_n: float) -> AllocationProblem:
         """The same problem with another force request."""
-        kw = {f: getattr(self, f) for f in (*_ARRAY_FIELDS, "axle_fz_n", "axle_fy_n", "source")}
+        kw = {
+            f: getattr(self, f)
+            for f in (*_ARRAY_FIELDS, "axle_fz_n", "axle_fy_n", "creep_w_per_n2", "source")
+        }
         return AllocationProblem(force_request_n=force_request_n, **kw)
 
 
@@ -434,6 +462,9 @@ class Allocation:
         ``"optimal"``, ``"saturated"`` or ``"infeasible-request"`` (see ``STATUS_*``).
     flags
         Per-axle active-constraint bit flags (``FLAG_*``).
+    creep_loss_w
+        The tyres' creep loss ``sum_i k_i (x_i + y_i)^2`` [W] (0 without ``creep_w_per_n2``);
+        included in ``total_loss_w`` and ``objective_w``.
     """
 
     strategy: str
@@ -451,6 +482,7 @@ class Allocation:
     unmet_n: float
     status: str
     flags: np.ndarray
+    creep_loss_w: float = 0.0
 
     @property
     def axle_force_n(self) -> np.ndarray:
@@ -493,4 +525,5 @@ class Allocation:
             unmet_n=float(s[SUM_UNMET_N]),
             status=STATUS_NAMES[int(s[SUM_STATUS])],
             flags=out.flags.copy(),
+            creep_loss_w=float(s[SUM_CREEP_LOSS_W]),
         )

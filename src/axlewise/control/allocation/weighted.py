@@ -155,7 +155,7 @@ def solve_weighted(prob, request_n, weight, work, x_out, y_out):
         fy = prob.axle_fy_n[i]
         g2 = h * h + fy * fy
         q = weight * REFERENCE_POWER_W / g2 if g2 > 0.0 else 0.0
-        _build_path(work, i, q)
+        _build_path(work, i, q + prob.creep_w_per_n2[i])  # + the tyres' creep loss (creep.py)
     smin = _total(work, n, -_INF, -1)
     smax = _total(work, n, _INF, 1)
     if (request_n <= smin) | (request_n >= smax):
