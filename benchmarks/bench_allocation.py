@@ -39,8 +39,9 @@ TOPOLOGIES = {  # per axle: (machine, static share)
 THREE_MACHINES = {"6x6": [(True, 0.35), (True, 0.35), (True, 0.30)]}
 
 
-def random_problems(topo: str, m: int, rng: np.random.Generator):
-    """m packed problems (m, 12, n) and requests (m,) of one topology."""
+def random_problems(topo: str, m: int, rng: np.random.Generator, creep: bool = False):
+    """m packed problems (m, 13, n) and requests (m,) of one topology (``creep``: with the tyres'
+    creep loss k = v / 4 (2 / K), K of 0.3-1.5 MN per wheel end, as ``sim.allocation_creep``)."""
     axles = {**TOPOLOGIES, **THREE_MACHINES}[topo]
     n = len(axles)
     packed = np.zeros((m, len(ProblemArrays._fields), n))
@@ -61,8 +62,9 @@ def random_problems(topo: str, m: int, rng: np.random.Generator):
         c = np.where(has, rng.uniform(200.0, 3000.0, n), 0.0)
         off = np.where(has, c * rng.choice([0.0, 0.8], n), 0.0)
         bmin = -np.full(n, 95e3)
+        k_creep = 0.5 * v / rng.uniform(3e5, 1.5e6, n) if creep else np.zeros(n)
         packed[k] = np.stack(
-            [fmin, fmax, a, b, c, off, bmin, np.full(n, 1e-5), np.full(n, v), h, fz, fy]
+            [fmin, fmax, a, b, c, off, bmin, np.full(n, 1e-5), np.full(n, v), h, fz, fy, k_creep]
         )
         lo = np.maximum(fmin + bmin, -h).sum()
         hi = np.minimum(fmax, h).sum()
@@ -86,6 +88,7 @@ def _fill(prob, packed_k):
         prob.friction_limit_n[i] = packed_k[9, i]
         prob.axle_fz_n[i] = packed_k[10, i]
         prob.axle_fy_n[i] = packed_k[11, i]
+        prob.creep_w_per_n2[i] = packed_k[12, i]
 
 
 @njit
@@ -113,7 +116,7 @@ def _time(fn, *args, repeat=3):
 
 def _daqp_setup(packed_k, r):
     n = packed_k.shape[1]
-    fmin, fmax, a, b, _c, _off, bmin, ab, v, h, _fz, _fy = packed_k
+    fmin, fmax, a, b, _c, _off, bmin, ab, v, h, _fz, _fy = packed_k[:12]
     s = 1e3
     H = np.diag(np.r_[np.where(a > 0, 2 * a, 1e-6), 2 * ab] * s * s)
     f = np.r_[b, -v] * s
@@ -132,12 +135,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", type=int, default=10_000)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument(
+        "--creep",
+        action="store_true",
+        help="problems with the tyres' creep loss (sim.allocation_creep); daqp then solves without it",
+    )
     args = ap.parse_args()
     import daqp
 
     rng = np.random.default_rng(args.seed)
     per = args.problems // len(TOPOLOGIES)
-    groups = {t: random_problems(t, per, rng) for t in TOPOLOGIES}
+    groups = {t: random_problems(t, per, rng, args.creep) for t in TOPOLOGIES}
     total = per * len(TOPOLOGIES)
     # the safety-aware strategies at u_max = 0.5 (binding on part of the problems) and w = 1
     params = make_params(u_max=0.5, weight=1.0)

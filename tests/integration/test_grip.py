@@ -13,17 +13,6 @@ from axlewise.road import Route
 STRATEGIES = ("efu", "plm", "ilplm", "ilplm-exact")
 
 
-def _slip_shares(result) -> tuple[float, float]:
-    """(slip energy while driving / traction energy, all slip energy / traction energy)."""
-    t = result.table
-    tt = t["time_s"].to_numpy()
-    p_drive = t["power_drive_w"].to_numpy()
-    p_slip = t["power_slip_long_w"].to_numpy()
-    traction = np.trapezoid(np.clip(p_drive, 0.0, None), tt)
-    in_traction = np.trapezoid(np.where(p_drive > 0.0, p_slip, 0.0), tt)
-    return in_traction / traction, np.trapezoid(p_slip, tt) / traction
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("mu", [0.4, 0.3])
 @pytest.mark.parametrize("vehicle", ["rigid-4x4", "rigid-6x4"])
@@ -36,11 +25,29 @@ def test_mountain_at_low_friction_stays_on_the_road_without_wheel_spin(vehicle, 
     assert s["slip_spell_max_s"] <= 0.5  # no wheel beyond |slip| 0.15 for more than 0.5 s
     assert s["lock_spell_max_s"] <= 0.3
     assert abs(s["closure_error"]) < 1e-4  # the slip controllers keep the energy balance closed
-    in_traction, total = _slip_shares(r)
-    # what is left is the tyres' creep inside their stable range (|slip| < 0.15 throughout):
-    # 0.8-2.2 % of the traction energy while driving, 1.4-3.8 % with the regenerative descent
-    assert in_traction <= 0.025
-    assert total <= 0.04
+    # issue 11's slip criterion, stated per phase (docs/model.md, "Slip energy"): what is left
+    # is the tyres' creep inside their stable range. Measured 0.81-1.82 % while driving and
+    # 0.78-1.90 % of all wheel work; the issue's first figure, all slip over the traction work
+    # only, charges the regenerating descent's creep to the climb (1.41-3.36 %)
+    assert s["slip_long_share_traction"] <= 0.02
+    assert s["slip_long_share_work"] <= 0.02
+    assert s["slip_long_per_traction"] <= 0.04
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("vehicle", ["rigid-4x4", "rigid-6x4"])
+def test_mountain_creep_aware_allocation_keeps_the_grip_figures(vehicle):
+    # sim.allocation_creep: plm trades machine loss for tyre creep; safety figures unchanged
+    base = aw.metrics.summary(aw.simulate(vehicle, "mountain", "plm", mu=0.3))
+    s = aw.metrics.summary(
+        aw.simulate(vehicle, "mountain", "plm", mu=0.3, overrides={"sim.allocation_creep": True})
+    )
+    assert s["stop_reason"] == "distance"
+    assert s["lateral_deviation_max_m"] <= 1.0
+    assert s["slip_spell_max_s"] <= 0.5 and s["lock_spell_max_s"] <= 0.3
+    assert abs(s["closure_error"]) < 1e-4
+    assert s["energy_slip_long_kwh"] < base["energy_slip_long_kwh"]  # less creep
+    assert s["slip_long_share_traction"] < base["slip_long_share_traction"]
 
 
 def _braking_road(v0: float) -> Route:

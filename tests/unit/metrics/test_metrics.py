@@ -236,3 +236,39 @@ def test_summary_row_and_parquet_roundtrip(tmp_path):
     back = SimulationResult.from_parquet(path)
     pd.testing.assert_frame_equal(back.table, r.table)
     assert back.metadata == r.metadata
+
+
+def test_slip_energy_shares_set_each_phase_against_its_own_work():
+    # 10 s driving at 100 kW with 1 kW of slip, then 10 s regenerating at -80 kW with 0.64 kW
+    # of slip (creep ~ F^2: 0.8 of the force) and 5 kW of friction braking
+    t = np.arange(0.0, 20.5, 0.5)
+    drive = np.where(t < 10.0, 100e3, -80e3)
+    drive[t == 10.0] = 0.0  # the switch-over sample: no power either way
+    slip = np.where(t < 10.0, 1e3, 640.0)
+    slip[t == 10.0] = 0.0
+    brake = np.where(t > 10.0, 5e3, 0.0)
+
+    def integral(p):
+        return np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(t))])
+
+    d = {
+        "time_s": t,
+        "power_drive_w": drive,
+        "power_slip_long_w": slip,
+        "energy_slip_long_j": integral(slip),
+        "energy_drive_traction_j": integral(np.clip(drive, 0.0, None)),
+        "energy_drive_regen_j": integral(np.clip(-drive, 0.0, None)),
+        "energy_brake_j": integral(brake),
+    }
+    r = SimulationResult(pd.DataFrame(d), {"n_axles": 2})
+    s = m.slip_energy_shares(r)
+    e_trac, e_regen, e_brake = 100e3 * 9.75, 80e3 * 9.75, 5e3 * 9.75  # trapezoids to the edge
+    e_slip_trac, e_slip_all = 1e3 * 9.75, 1e3 * 9.75 + 640.0 * 9.75
+    assert s["slip_long_share_traction"] == pytest.approx(e_slip_trac / e_trac, rel=1e-12)
+    assert s["slip_long_share_work"] == pytest.approx(
+        e_slip_all / (e_trac + e_regen + e_brake), rel=1e-12
+    )
+    assert s["slip_long_per_traction"] == pytest.approx(e_slip_all / e_trac, rel=1e-12)
+    # the first figure charges the regenerating phase's creep to the traction work
+    assert s["slip_long_per_traction"] == pytest.approx(1.64 * s["slip_long_share_traction"])
+    assert m.slip_energy_shares(SimulationResult(pd.DataFrame({"time_s": t}), {})) == {}
