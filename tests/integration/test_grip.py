@@ -174,6 +174,7 @@ def test_hill_hold_lets_go_when_the_drive_can_climb():
         ("chassis_control.abs_release_gain", -1.0),
         ("sim.slip_report_threshold", 1.0),
         ("sim.allocation_friction", "tyre"),
+        ("sim.allocation_creep", "sometimes"),
     ],
 )
 def test_bad_slip_settings_name_the_field(field, value):
