@@ -380,6 +380,13 @@ def _params_of(set_: list[str] | None) -> str:
     return load_sim(split_overrides(normalise_overrides(set_ or []), strip=False)[1]).params
 
 
+def _sim_of(set_: list[str] | None):
+    """The simulation settings a list of --set overrides gives (validated)."""
+    from .specs.loader import load_sim, normalise_overrides, split_overrides
+
+    return load_sim(split_overrides(normalise_overrides(set_ or []), strip=False)[1])
+
+
 def _table(
     title: str, rows: list[tuple[str, str]], headers: tuple[str, str] = ("parameter", "value")
 ) -> Table:
@@ -1148,8 +1155,16 @@ def allocate_cmd(
     fz = static_axle_loads(v, accel_mps2=force / v.mass_kg)
     share = np.array([a.static_load_kg for a in v.axles]) / v.mass_kg
     fy = v.mass_kg * lat_acc * share
+    # --set sim.allocation_creep=true: the tyres' creep loss in the objective (as in simulation)
+    creep = bool(_sim_of(set_).allocation_creep)
     prob = build_problem(
-        v, axle_speed_mps=speed, axle_fz_n=fz, axle_fy_n=fy, mu=mu, force_request_n=force
+        v,
+        axle_speed_mps=speed,
+        axle_fz_n=fz,
+        axle_fy_n=fy,
+        mu=mu,
+        force_request_n=force,
+        creep=creep,
     )
     # each strategy's parameters (--set strategy.<field>=...; the spec's defaults otherwise)
     params_of = {s: params_array(v, resolve_strategy_params(s, strat_set)) for s in names}
@@ -1173,6 +1188,7 @@ def allocate_cmd(
                 "machine_load_loss_kw": k(r.em_load_loss_w),
                 "machine_idle_loss_kw": k(r.em_idle_loss_w),
                 "brake_loss_kw": k(r.brake_loss_total_w),
+                **({"creep_loss_kw": k(r.creep_loss_w)} if creep else {}),
                 "axles": [
                     {
                         "axle": i + 1,
@@ -1260,9 +1276,11 @@ def allocate_cmd(
         _out(t)
         active = "; ".join(r.active_constraints) or "none"
         _out(f"  active constraints: {escape(active)}", highlight=False, soft_wrap=True)
+        tyre = f" + tyre creep {kn(r.creep_loss_w)}" if creep else ""
         _out(
             f"  loss {kn(r.total_loss_w)} kW = machines (load) {kn(r.em_load_loss_w)}"
-            f" + machines (idle) {kn(r.em_idle_loss_w)} + brakes {kn(r.brake_loss_total_w)} kW",
+            f" + machines (idle) {kn(r.em_idle_loss_w)} + brakes {kn(r.brake_loss_total_w)}"
+            f"{tyre} kW",
             highlight=False,
             soft_wrap=True,
         )

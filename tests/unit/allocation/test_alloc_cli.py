@@ -77,3 +77,30 @@ def test_allocate_bad_options(powertrain, capsys, args, words):
     assert code == 2
     assert words in err
     assert "Traceback" not in err
+
+
+def test_allocate_with_the_creep_aware_loss(powertrain, capsys):
+    import json
+
+    import numpy as np
+
+    from axlewise.control.allocation import allocate, build_problem, static_axle_loads
+    from axlewise.specs import load_vehicle
+    from axlewise.specs.params import apply_parameter_set
+
+    args = ["allocate", "--vehicle", "rigid-6x4", "--speed-kmh", "40", "--force-kn", "24"]
+    args += ["--mu", "0.4", "-s", "plm", "--set", "sim.allocation_creep=true"]
+    assert main(args) == 0
+    assert "+ tyre creep" in capsys.readouterr().out
+    assert main([*args, "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)["strategies"]["plm"]
+    v = apply_parameter_set(load_vehicle("rigid-6x4"), "calibrated")
+    fz = static_axle_loads(v, accel_mps2=24e3 / v.mass_kg)
+    p = build_problem(
+        v, axle_speed_mps=40 / 3.6, axle_fz_n=fz, mu=0.4, force_request_n=24e3, creep=True
+    )
+    r = allocate(p, "plm")
+    assert got["creep_loss_kw"] == pytest.approx(r.creep_loss_w / 1e3, rel=1e-9)
+    assert np.allclose([a["machine_kn"] for a in got["axles"]], r.em_force_n / 1e3, rtol=1e-9)
+    assert main([*args[:-1], "sim.allocation_creep=maybe"]) == 2
+    assert "allocation_creep" in capsys.readouterr().err
