@@ -48,18 +48,36 @@ def utilisation(p: AllocationProblem, s: np.ndarray) -> np.ndarray:
         return np.where(g > 0, np.hypot(s, p.axle_fy_n) / np.where(g > 0, g, 1.0), 0.0)
 
 
-def rows_at(p: AllocationProblem, u: float) -> AllocationProblem:
-    """The problem with every row tightened to utilisation ``u`` (independent formula)."""
+def unpowered(p: AllocationProblem) -> np.ndarray:
+    """Axles without a machine (no force range, no idle losses)."""
+    return (p.em_force_max_n <= p.em_force_min_n) & (p.em_loss_c_w == 0) & (p.em_loss_off_w == 0)
+
+
+def margin_caps(p: AllocationProblem, u_max: float) -> np.ndarray:
+    """The margin strategies' cap rows: in braking (u_max < 1) an axle without a machine keeps
+    at most the force plm gives it; inf elsewhere."""
+    caps = np.full(p.n_axles, np.inf)
+    if u_max < 1.0 and p.force_request_n < 0.0:
+        s = allocate(p, "plm").axle_force_n
+        caps[unpowered(p)] = np.abs(s[unpowered(p)])
+    return caps
+
+
+def rows_at(p: AllocationProblem, u: float, caps=None) -> AllocationProblem:
+    """The problem with every row tightened to utilisation ``u`` (independent formula), and
+    capped at ``caps`` (G stays the original problem's circle)."""
     g2 = p.friction_limit_n**2 + p.axle_fy_n**2
     h = np.minimum(np.sqrt(np.maximum(u * u * g2 - p.axle_fy_n**2, 0.0)), p.friction_limit_n)
+    if caps is not None:
+        h = np.minimum(h, caps)
     return dataclasses.replace(p, friction_limit_n=h)
 
 
-def reference_minmax(p: AllocationProblem) -> float:
+def reference_minmax(p: AllocationProblem, caps=None) -> float:
     """u* by bisection on the deliverable range of the tightened problem (inf if undeliverable)."""
     f = p.force_request_n
     tol = 1e-9 * max(abs(f), 1)  # the strategies' delivery tolerance (REL_TOL)
-    lo, hi = deliverable_range(p)
+    lo, hi = deliverable_range(rows_at(p, 1.0, caps))
     if not (lo - tol <= f <= hi + tol):
         return np.inf
     # within the bisection only the rounding of the sums (a request exactly at capability may
@@ -71,7 +89,7 @@ def reference_minmax(p: AllocationProblem) -> float:
     a, b = 0.0, 1.0
     for _ in range(200):
         m = 0.5 * (a + b)
-        lo, hi = deliverable_range(rows_at(p, m))
+        lo, hi = deliverable_range(rows_at(p, m, caps))
         if m >= u0 and lo - rounding <= f <= hi + rounding:
             b = m
         else:
@@ -147,7 +165,8 @@ def test_weighted_is_the_optimum_of_its_objective(case, w):
 @given(safety_cases())
 def test_margin_holds_whenever_it_can(case):
     p, _topo, u_max = case
-    u_star = reference_minmax(p)
+    caps = margin_caps(p, u_max)
+    u_star = reference_minmax(p, caps)
     for s in ("plm-margin", "ilplm-margin"):
         r = allocate(p, s, u_max=u_max, cruise_axles=None)
         check_feasible(p, r)
@@ -158,12 +177,14 @@ def test_margin_holds_whenever_it_can(case):
             assert u.max() <= level * (1 + 1e-9) + 1e-12, (s, u, u_max, u_star)
             if u_star <= u_max * (1 - 1e-9):
                 assert u.max() <= u_max * (1 + 1e-9) + 1e-12, (s, u, u_max)
+            # never more braking on an axle without a machine than plm puts there
+            assert np.all(np.abs(r.axle_force_n) <= caps * (1 + 1e-9) + 1e-6), (s, caps)
     # within the limit, plm-margin is the loss optimum of the tightened problem (daqp)
     if np.isfinite(u_star) and u_max < 1.0:
         # the reference rows at the level the allocation reached (near u_0 = max Fy/G the row
         # h(u) has an infinite slope: a level above ours by 1e-12 would give the reference room)
         r = allocate(p, "plm-margin", u_max=u_max)
-        q = rows_at(p, max(u_max, float(utilisation(p, r.axle_force_n).max())))
+        q = rows_at(p, max(u_max, float(utilisation(p, r.axle_force_n).max())), caps)
         lo, hi = deliverable_range(q)
         f = min(max(p.force_request_n, lo), hi)
         x, y, flag = daqp_plm(q, f)
@@ -177,7 +198,8 @@ def test_margin_holds_whenever_it_can(case):
 @given(safety_cases())
 def test_infeasible_branch_is_the_minmax_allocation(case):
     p, _topo, _ = case
-    u_star = reference_minmax(p)
+    caps = margin_caps(p, 0.5)  # the same for every u_max < 1
+    u_star = reference_minmax(p, caps)
     assume(np.isfinite(u_star) and u_star > 0.05)
     u_max = 0.5 * u_star  # out of reach: the min-max branch
     r = allocate(p, "plm-margin", u_max=u_max)
@@ -186,7 +208,9 @@ def test_infeasible_branch_is_the_minmax_allocation(case):
     # the largest utilisation is the independent min-max value ...
     assert u.max() == pytest.approx(u_star, rel=1e-8, abs=1e-10)
     # ... and the loss is daqp's optimum among the allocations at that level
-    q = rows_at(p, float(u.max()))  # the level reached (see test_margin_holds_whenever_it_can)
+    q = rows_at(
+        p, float(u.max()), caps
+    )  # the level reached (see test_margin_holds_whenever_it_can)
     lo, hi = deliverable_range(q)
     x, y, flag = daqp_plm(q, min(max(p.force_request_n, lo), hi))
     if flag >= 1:
@@ -202,7 +226,7 @@ def test_infeasible_branch_is_the_minmax_allocation(case):
 @given(safety_cases(), st.floats(0.0, 2.0), st.floats(0.0, 500.0))
 def test_idle_aware_never_switches_off_beyond_the_margin(case, dwell, margin):
     p, _topo, u_max = case
-    u_star = reference_minmax(p)
+    u_star = reference_minmax(p, margin_caps(p, u_max))
     assume(np.isfinite(u_star))
     level = max(u_max, u_star)
     params = make_params(u_max=u_max, min_dwell_s=dwell, loss_margin_w=margin)
@@ -415,3 +439,43 @@ def test_builtin_ids_of_the_safety_strategies():
         ref = allocate(p, name, params=params)
         np.testing.assert_array_equal(out.em_force_n, ref.em_force_n)
         np.testing.assert_array_equal(out.brake_force_n, ref.brake_force_n)
+
+
+def test_unpowered_axle_keeps_plm_braking():
+    # 6x4 braking: plm regenerates on the tandem (axles 2, 3) and leaves the unpowered front
+    # axle unbraked (u = 0.778, 0.728 on the tandem). The margin must not relieve the tandem
+    # with the front brake (it spends the steer axle's reserve, eq 5.26): the front stays at
+    # plm's 0 N and the tandem takes the 40 kN at equal utilisation (its min-max).
+    p = AllocationProblem(
+        em_force_min_n=[0.0, -30e3, -30e3],
+        em_force_max_n=[0.0, 30e3, 30e3],
+        em_loss_a_w_per_n2=[0.0, 5e-6, 6e-6],
+        em_loss_b_w_per_n=[0.0, 0.05, 0.06],
+        em_loss_c_w=[0.0, 500.0, 600.0],
+        em_loss_off_w=[0.0, 0.0, 0.0],
+        brake_force_min_n=[-90e3] * 3,
+        brake_loss_a_w_per_n2=[1e-5] * 3,
+        axle_speed_mps=[20.0] * 3,
+        friction_limit_n=[25e3, 30e3, 28e3],
+        force_request_n=-40e3,
+        axle_fy_n=[5e3, 15e3, 12e3],
+    )
+    plm = allocate(p, "plm")
+    assert plm.axle_force_n[0] == 0.0
+    g = np.hypot(p.friction_limit_n, p.axle_fy_n)
+    # closed form: s2 + s3 = -40 kN with s_i^2 + Fy_i^2 = u^2 G_i^2 (i = 2, 3), by bisection on u
+    lo, hi = 0.5, 1.0
+    for _ in range(200):
+        u = 0.5 * (lo + hi)
+        s = np.sqrt(np.maximum(u**2 * g[1:] ** 2 - p.axle_fy_n[1:] ** 2, 0.0)).sum()
+        lo, hi = (u, hi) if s < 40e3 else (lo, u)
+    for name in ("plm-margin", "ilplm-margin"):
+        r = allocate(p, name, u_max=0.5)  # out of reach on the tandem alone: its min-max level
+        assert r.status == "optimal"
+        assert r.axle_force_n[0] == 0.0, name
+        uu = utilisation(p, r.axle_force_n)
+        assert uu[1] == pytest.approx(hi, rel=1e-9) and uu[2] == pytest.approx(hi, rel=1e-9)
+        assert r.axle_force_n.sum() == pytest.approx(-40e3, rel=1e-12)
+    # a limit plm meets: plm itself
+    r = allocate(p, "plm-margin", u_max=0.8)
+    np.testing.assert_array_equal(r.axle_force_n, plm.axle_force_n)

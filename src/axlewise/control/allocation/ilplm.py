@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .evaluate import finish, machine_mask, objective_w, request_tolerance_n
+from .evaluate import finish, has_machine, machine_mask, objective_w, request_tolerance_n
 from .problem import (
     PARAM_CRUISE_MASK,
     PARAM_LOSS_MARGIN_W,
@@ -237,6 +237,77 @@ def ilplm(prob, request_n, time_s, params, state, out):
     return finish(prob, request_n, best_em, out.em_force_n, out.brake_force_n, out)
 
 
+@njit(cache=True, inline="always")
+def _shortfall(prob, request_n, em_mask):
+    """How far the request lies beyond what machine set ``em_mask`` (all brakes) can deliver [N].
+
+    Traction: ``F - sum_on min(x_max, h)``; braking: ``-F - sum_i min(-x_min [on] - y_min, h)``
+    (<= 0 when deliverable). Exact reach of the masked problem's boxes and rows.
+    """
+    reach = 0.0
+    for i in range(prob.em_force_min_n.shape[0]):
+        on = (em_mask >> i) & 1 == 1
+        h = prob.friction_limit_n[i]
+        if request_n >= 0.0:
+            if on:
+                reach += max(min(prob.em_force_max_n[i], h), 0.0)
+        else:
+            cap = -prob.brake_force_min_n[i]
+            if on:
+                cap -= prob.em_force_min_n[i]
+            reach += max(min(cap, h), 0.0)
+    return abs(request_n) - reach
+
+
+@njit(cache=True, inline="always")
+def _multiplier(prob, em_mask, x, y):
+    """A multiplier of ``sum(x + y) = F`` from a solution: a free actuator's marginal loss [W/N].
+
+    Returns ``(found, lam)``: the first machine that is on and strictly inside its bounds gives
+    ``b + 2 a x``, else the first brake strictly inside its bounds ``2 a_brk y - v``.
+    """
+    for i in range(x.shape[0]):
+        if (
+            (((em_mask >> i) & 1) == 1)
+            & (x[i] > prob.em_force_min_n[i])
+            & (x[i] < prob.em_force_max_n[i])
+        ):
+            return True, prob.em_loss_b_w_per_n[i] + 2.0 * prob.em_loss_a_w_per_n2[i] * x[i]
+    for i in range(x.shape[0]):
+        if (y[i] > prob.brake_force_min_n[i]) & (y[i] < 0.0):
+            return True, 2.0 * prob.brake_loss_a_w_per_n2[i] * y[i] - prob.axle_speed_mps[i]
+    return False, 0.0
+
+
+@njit(cache=True, inline="always")
+def _masked_dual_bound(prob, request_n, em_mask, lam):
+    """Lower bound on the objective of machine set ``em_mask`` (all brakes) at multiplier ``lam``.
+
+    Weak duality with the friction rows relaxed: ``lam F + sum_on [c + min_box (a x^2 +
+    (b - lam) x)] + sum_off loss_off + sum_i min_box (a_brk y^2 - (v + lam) y)`` is at most the
+    objective (idle losses included) of any allocation of that set delivering ``F``.
+    """
+    j = lam * request_n
+    for i in range(prob.em_force_min_n.shape[0]):
+        if (em_mask >> i) & 1:
+            j += prob.em_loss_c_w[i]
+            j += _box_min(
+                prob.em_loss_a_w_per_n2[i],
+                prob.em_loss_b_w_per_n[i] - lam,
+                prob.em_force_min_n[i],
+                prob.em_force_max_n[i],
+            )
+        elif has_machine(prob, i):
+            j += prob.em_loss_off_w[i]
+        j += _box_min(
+            prob.brake_loss_a_w_per_n2[i],
+            -prob.axle_speed_mps[i] - lam,
+            prob.brake_force_min_n[i],
+            0.0,
+        )
+    return j
+
+
 @njit(cache=True)
 def _better(u1, j1, u2, j2, tol):
     """Lexicographic: less unmet force first (beyond tolerance), then less loss."""
@@ -282,14 +353,32 @@ def ilplm_exact(prob, request_n, time_s, params, state, out):
     r_j = np.inf
     c_u = np.inf
     c_j = np.inf
+    lam = 0.0
+    have_lam = False
     sub = mm
     while True:
+        # skip a set that provably cannot beat the best so far (never the held set, whose loss
+        # the hysteresis compares): it falls short of the request by more than the tie zone, or
+        # (no dwell, so every set is allowed) its Lagrangian bound is above the best loss
+        if (sub != mm) & (sub != cur) & (g_u <= tol):
+            if _shortfall(prob, request_n, sub) > 3.0 * tol:
+                if sub == 0:
+                    break
+                sub = (sub - 1) & mm
+                continue
+            if have_lam & (dwell <= 0.0):
+                if _masked_dual_bound(prob, request_n, sub, lam) - 2.0 * abs(lam) * tol > g_j:
+                    if sub == 0:
+                        break
+                    sub = (sub - 1) & mm
+                    continue
         delivered = solve_masked(prob, request_n, sub, everything, out.work, out.work_x, out.work_y)
         u = abs(request_n - delivered)
         j = objective_w(prob, sub, out.work_x, out.work_y)
         if (g_mask < 0) | _better(u, j, g_u, g_j, tol):
             g_mask, g_u, g_j = sub, u, j
             _keep(out)
+            have_lam, lam = _multiplier(prob, sub, out.em_force_n, out.brake_force_n)
         if cur >= 0:
             if sub == cur:
                 c_u, c_j = u, j

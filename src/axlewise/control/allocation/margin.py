@@ -18,6 +18,14 @@ The deliverable range at level ``u`` is ``[-D(u), T(u)]`` with ``T(u) = sum_i mi
 (``cap+_i = min(em_max_i, h_i)``) and ``D(u)`` likewise for braking; both are continuous,
 non-decreasing and concave on ``u >= u_0 = max_i Fy_i / G_i``, so ``u*`` is the root of
 ``T(u) = F`` (or ``D(u) = -F``), found by safeguarded Newton to rounding.
+
+The margin relieves the driven axles by shifting force among them, never onto an axle without a
+machine: in braking, such an axle (on the built-in trucks the steered front axle of the 6x4 and
+8x4) keeps at most the force ``plm`` gives it, ``|s_k| <= |s_k^plm|`` (cap row; its own margin row
+still applies). Moving braking onto an unpowered axle turns regeneration into brake heat and
+spends the steer axle's lateral reserve, which decides the study's index on the 6x4 (eq 5.26,
+min(I_1, I_2 + I_3)); docs/allocation.md, "Safety-aware strategies". With the cap every axle's
+force is bounded by a constant or by ``h_i(u)``, so ``T(u)`` keeps its properties.
 """
 
 from __future__ import annotations
@@ -26,12 +34,16 @@ import math
 
 from numba import njit
 
+from .evaluate import has_machine
 from .ilplm import ilplm_exact
 from .plm import plm
 from .problem import PARAM_U_MAX
+from .qp import solve_masked
 
 #: work column holding each axle's original friction row while the margin rows are in place
 COL_SAVED_H = 18
+#: work column holding each axle's cap row |s_i| <= cap_i (inf: none; see the module docstring)
+COL_CAP = 50
 
 
 @njit(cache=True, inline="always")
@@ -61,21 +73,21 @@ def utilisation(prob, i, s):
 
 
 @njit(cache=True, inline="always")
-def _capacity(prob, i, sign):
-    """Largest |s_i| in the request's direction with every actuator on (u = 1 row included)."""
-    h = prob.friction_limit_n[i]
+def _capacity(prob, i, sign, work):
+    """Largest |s_i| in the request's direction with every actuator on (u = 1 row and cap row)."""
+    h = min(prob.friction_limit_n[i], work[i, COL_CAP])
     if sign > 0:
         return max(min(prob.em_force_max_n[i], h), 0.0)
     return max(min(-(prob.em_force_min_n[i] + prob.brake_force_min_n[i]), h), 0.0)
 
 
 @njit(cache=True, inline="always")
-def _reach(prob, u, sign):
+def _reach(prob, u, sign, work):
     """T(u) (sign > 0) or D(u) (sign < 0) [N] and its derivative in u [N]."""
     total = 0.0
     slope = 0.0
     for i in range(prob.em_force_min_n.shape[0]):
-        cap = _capacity(prob, i, sign)
+        cap = _capacity(prob, i, sign, work)
         g2 = _grip2(prob, i)
         fy = prob.axle_fy_n[i]
         r = u * u * g2 - fy * fy
@@ -102,7 +114,7 @@ def lateral_floor(prob):
 
 
 @njit(cache=True, inline="always")
-def minmax_level(prob, request_n):
+def minmax_level(prob, request_n, work):
     """u* = the smallest largest-utilisation of any allocation that delivers ``request_n`` [-].
 
     Returns a value > 1 (``inf``) when the request is not deliverable at all.
@@ -110,10 +122,10 @@ def minmax_level(prob, request_n):
     u0 = lateral_floor(prob)
     target = abs(request_n)
     sign = 1 if request_n >= 0.0 else -1
-    t0, _ = _reach(prob, u0, sign)
+    t0, _ = _reach(prob, u0, sign, work)
     if t0 >= target:
         return u0
-    t1, _ = _reach(prob, 1.0, sign)
+    t1, _ = _reach(prob, 1.0, sign, work)
     if t1 < target:
         return math.inf
     lo = u0
@@ -121,7 +133,7 @@ def minmax_level(prob, request_n):
     u = 1.0
     tol = 1e-13 * max(target, 1.0)  # far inside the delivery tolerance REL_TOL
     for _ in range(100):
-        t, d = _reach(prob, u, sign)
+        t, d = _reach(prob, u, sign, work)
         if t >= target:
             hi = u
         else:
@@ -138,25 +150,27 @@ def minmax_level(prob, request_n):
 
 
 @njit(cache=True, inline="always")
-def target_level(prob, request_n, u_max):
+def target_level(prob, request_n, u_max, work):
     """The level the margin strategies allocate at: ``u_max`` if it is reachable, else ``u*``."""
     u_max = min(max(u_max, 0.0), 1.0)
     if u_max >= 1.0:
         return 1.0
     if lateral_floor(prob) <= u_max:
-        t, _ = _reach(prob, u_max, 1 if request_n >= 0.0 else -1)
+        t, _ = _reach(prob, u_max, 1 if request_n >= 0.0 else -1, work)
         if t >= abs(request_n):
             return u_max
-    return min(minmax_level(prob, request_n), 1.0)
+    return min(minmax_level(prob, request_n, work), 1.0)
 
 
 @njit(cache=True, inline="always")
 def tighten_rows(prob, u, work):
-    """Replace every axle's row by its margin row h_i(u) in place (the originals go to ``work``)."""
+    """Replace every axle's row by min(h_i(u), cap_i) in place (the originals go to ``work``)."""
     for i in range(prob.em_force_min_n.shape[0]):
-        work[i, COL_SAVED_H] = prob.friction_limit_n[i]
+        h = prob.friction_limit_n[i]
+        work[i, COL_SAVED_H] = h
         if u < 1.0:
-            prob.friction_limit_n[i] = margin_row_n(prob, i, u)
+            h = margin_row_n(prob, i, u)
+        prob.friction_limit_n[i] = min(h, work[i, COL_CAP])
 
 
 @njit(cache=True, inline="always")
@@ -166,15 +180,55 @@ def restore_rows(prob, work):
         prob.friction_limit_n[i] = work[i, COL_SAVED_H]
 
 
+@njit(cache=True, inline="always")
+def _init_caps(prob, request_n, u_max, work):
+    """Clear the cap rows (inf); True in braking with u_max < 1 when an axle without a machine
+    has a brake (then the caps of the module docstring apply)."""
+    need = False
+    for i in range(prob.em_force_min_n.shape[0]):
+        work[i, COL_CAP] = math.inf
+        unpowered = has_machine(prob, i) ^ True
+        need |= unpowered & (prob.brake_force_min_n[i] < 0.0)
+    return need & (request_n < 0.0) & (u_max < 1.0)
+
+
+@njit(cache=True, inline="always")
+def _set_caps(prob, x, y, work):
+    """Cap rows from an allocation: an axle without a machine keeps at most its |x + y|."""
+    for i in range(prob.em_force_min_n.shape[0]):
+        if not has_machine(prob, i):
+            work[i, COL_CAP] = abs(x[i] + y[i])
+
+
+@njit(cache=True, inline="always")
+def _within(prob, x, y, u_max):
+    """True if the allocation's every axle is at utilisation <= ``u_max`` (rows: as now)."""
+    for i in range(prob.em_force_min_n.shape[0]):
+        s = x[i] + y[i]
+        if abs(s) > margin_row_n(prob, i, u_max) * (1.0 + 1e-12):
+            return False
+    return True
+
+
 @njit(cache=True)
 def plm_margin(prob, request_n, time_s, params, state, out):
     """Least power loss with every axle's tyre utilisation <= ``params[PARAM_U_MAX]``.
+
+    In braking an axle without a machine carries at most the force ``plm`` gives it (cap row).
 
     If no allocation meets the limit, the least-loss allocation among those with the smallest
     largest utilisation (min-max). The solve is :func:`~.plm.plm` on the margin rows; the
     result's row flags (``friction limit +h/-h``) then mean the margin row is active.
     """
-    u = target_level(prob, request_n, params[PARAM_U_MAX])
+    u_max = params[PARAM_U_MAX]
+    if _init_caps(prob, request_n, u_max, out.work):
+        # plm first: if it meets the margin it is the optimum; else its unpowered axles' forces
+        # are their cap rows
+        status = plm(prob, request_n, time_s, params, state, out)
+        if _within(prob, out.em_force_n, out.brake_force_n, u_max):
+            return status
+        _set_caps(prob, out.em_force_n, out.brake_force_n, out.work)
+    u = target_level(prob, request_n, u_max, out.work)
     tighten_rows(prob, u, out.work)
     status = plm(prob, request_n, time_s, params, state, out)
     restore_rows(prob, out.work)
@@ -190,7 +244,12 @@ def ilplm_margin(prob, request_n, time_s, params, state, out):
     not deliver it, so a machine is switched off only while the margin still holds and
     hysteresis never holds a set that breaks it.
     """
-    u = target_level(prob, request_n, params[PARAM_U_MAX])
+    u_max = params[PARAM_U_MAX]
+    if _init_caps(prob, request_n, u_max, out.work):
+        everything = (1 << prob.em_force_min_n.shape[0]) - 1
+        solve_masked(prob, request_n, everything, everything, out.work, out.work_x, out.work_y)
+        _set_caps(prob, out.work_x, out.work_y, out.work)
+    u = target_level(prob, request_n, u_max, out.work)
     tighten_rows(prob, u, out.work)
     status = ilplm_exact(prob, request_n, time_s, params, state, out)
     restore_rows(prob, out.work)

@@ -116,7 +116,9 @@ class AllocationArrays(NamedTuple):
 
 
 WORK_COLS = (
-    50  # 18 structured solver (qp.py), 1 margin rows (margin.py), 31 weighted path (weighted.py)
+    # 18 structured solver (qp.py), 1 margin rows (margin.py), 31 weighted path (weighted.py),
+    # 1 margin cap rows (margin.py, appended last so the other columns keep their places)
+    51
 )
 
 
