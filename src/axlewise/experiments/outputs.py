@@ -346,12 +346,12 @@ def _pareto_figures(rows: pd.DataFrame, fig_dir: Path) -> list[tuple[str, Path]]
     """Energy-safety fronts of a strategy-parameter sweep, per truck and index (none without a sweep)."""
     from ..plots import matrix as mp
     from ..plots.results import save
-    from .pareto import sweep_column
+    from .pareto import sweep_columns
 
-    found = sweep_column(rows)
-    if found is None:
+    found = sweep_columns(rows)
+    if not found:
         return []
-    strategy, col = found
+    sweeps = ", ".join(f"{s} over {c}" for s, c in found)
     figs = []
     for v in dict.fromkeys(rows["vehicle"]):
         sub = rows[rows["vehicle"] == v]
@@ -359,8 +359,8 @@ def _pareto_figures(rows: pd.DataFrame, fig_dir: Path) -> list[tuple[str, Path]]
             if index_col not in sub.columns:
                 continue
             cap = (
-                f"Energy-safety front, {v}: P20 of {what} vs normalised energy (eq 6.1); the {strategy} sweep over "
-                f"{col} joined in safety order, its knee circled, the reference strategies marked"
+                f"Energy-safety front, {v}: P20 of {what} vs normalised energy (eq 6.1); the sweep of {sweeps} "
+                "joined in safety order (one line per family), knees circled, the reference strategies marked"
             )
             fig = mp.pareto_panels(
                 sub, v, index_col, title=f"energy-safety front, {v}, {index_col}"

@@ -22,15 +22,26 @@ SAFETY_DIRECTION = {"u_max": -1, "w": 1}
 ENERGY = "normalised_energy"
 
 
-def sweep_column(rows: pd.DataFrame) -> tuple[str, str] | None:
-    """``(strategy, column)`` of the swept strategy parameter, or ``None`` (no sweep in the rows)."""
+def sweep_columns(rows: pd.DataFrame) -> list[tuple[str, str]]:
+    """Every ``(strategy, column)`` sweep in the rows: a strategy whose parameter takes several
+    values (e.g. ``plm-margin`` over ``strategy.u_max`` and ``plm-weighted`` over ``strategy.w``),
+    each strategy once (its first varying parameter), in column order."""
+    out: list[tuple[str, str]] = []
+    seen: set[str] = set()
     cols = [c for c in rows.columns if c.startswith("strategy.")]
     for c in cols:
         vals = pd.to_numeric(rows[c], errors="coerce")
         for s, sub in rows.assign(_v=vals).groupby("strategy", sort=False):
-            if sub["_v"].nunique() > 1:
-                return str(s), c
-    return None
+            if str(s) not in seen and sub["_v"].nunique() > 1:
+                seen.add(str(s))
+                out.append((str(s), c))
+    return out
+
+
+def sweep_column(rows: pd.DataFrame) -> tuple[str, str] | None:
+    """``(strategy, column)`` of the first swept strategy parameter, or ``None`` (no sweep)."""
+    found = sweep_columns(rows)
+    return found[0] if found else None
 
 
 def safety_order(column: str, values) -> np.ndarray:
@@ -61,15 +72,22 @@ def knee_index(energy, index) -> int:
 
 
 def fronts(rows: pd.DataFrame, index_col: str = "index_study_p20") -> list[dict]:
-    """One front per (vehicle, route, mu): the sweep in safety order, the references, the knee.
+    """One front per sweep (strategy family) and (vehicle, route, mu): the sweep in safety
+    order, the references, the knee.
 
     Returns dicts with ``vehicle, route, mu, strategy, column, values, energy, index, knee``
-    (arrays in safety order) and ``references`` (strategy -> (energy, index)).
+    (arrays in safety order) and ``references`` (strategy -> (energy, index)): the runs of the
+    strategies that are not swept.
     """
-    found = sweep_column(rows)
-    if found is None:
-        return []
-    strategy, col = found
+    sweeps = sweep_columns(rows)
+    swept = {s for s, _ in sweeps}
+    out = []
+    for strategy, col in sweeps:
+        out += _family_fronts(rows, index_col, strategy, col, swept)
+    return out
+
+
+def _family_fronts(rows, index_col, strategy, col, swept) -> list[dict]:
     out = []
     for (veh, rte, mu), sub in rows.groupby(["vehicle", "route", "mu"], sort=False):
         sw = sub[sub["strategy"] == strategy]
@@ -84,7 +102,7 @@ def fronts(rows: pd.DataFrame, index_col: str = "index_study_p20") -> list[dict]
         e = sw[ENERGY].to_numpy(dtype=float)[order]
         p = sw[index_col].to_numpy(dtype=float)[order]
         refs = {}
-        for s, r in sub[sub["strategy"] != strategy].groupby("strategy", sort=False):
+        for s, r in sub[~sub["strategy"].isin(swept)].groupby("strategy", sort=False):
             refs[str(s)] = (float(r[ENERGY].iloc[0]), float(r[index_col].iloc[0]))
         out.append(
             {
@@ -125,6 +143,7 @@ def cost_table(
                     "vehicle": f["vehicle"],
                     "route": f["route"],
                     "mu": f["mu"],
+                    "strategy": f["strategy"],
                     f"{field} from": f["values"][k],
                     f"{field} to": f["values"][k + 1],
                     f"{index_col} from": f["index"][k],
@@ -190,4 +209,5 @@ __all__ = [
     "knee_index",
     "safety_order",
     "sweep_column",
+    "sweep_columns",
 ]

@@ -39,6 +39,16 @@ def _colour(strategy: str, k: int) -> str:
     return COLOURS.get(strategy, f"C{k}")
 
 
+#: line colours of the swept families when a figure shows several (one family: grey)
+FAMILY_COLOURS = ("tab:purple", "tab:olive", "tab:cyan", "tab:brown", "tab:pink")
+
+
+def _family_colour(families: list, strategy: str) -> str:
+    if len(families) <= 1:
+        return "0.35"
+    return FAMILY_COLOURS[families.index(strategy) % len(FAMILY_COLOURS)]
+
+
 def _ordered(values) -> list:
     out: list = []
     for v in values:
@@ -521,13 +531,16 @@ def pareto_panels(
     mus = sorted({f["mu"] for f in fr}, reverse=True) or [np.nan]
     routes = _ordered(f["route"] for f in fr) or [""]
     refs = _ordered(s for f in fr for s in f["references"])
+    families = _ordered(f["strategy"] for f in fr)
     nr, nc = len(mus), len(routes)
     fig, axes = plt.subplots(
         nr, nc, figsize=(3.3 * nc + 1.8, 2.9 * nr + 0.6), squeeze=False, layout="constrained"
     )
     for f in fr:
         ax = axes[mus.index(f["mu"]), routes.index(f["route"])]
-        ax.plot(f["energy"], f["index"], "-o", color="0.35", lw=1.0, ms=3.5, zorder=3)
+        # one family: grey as before; several: a colour each (legend below)
+        line = _family_colour(families, f["strategy"])
+        ax.plot(f["energy"], f["index"], "-o", color=line, lw=1.0, ms=3.5, zorder=3)
         k = f["knee"]
         if k >= 0:
             ax.scatter(
@@ -589,15 +602,10 @@ def pareto_panels(
         axes[a, 0].set_ylabel(f"P20 lateral index ({variant}) [-]", fontsize=7)
     handles = [
         plt.Line2D(
-            [],
-            [],
-            ls="-",
-            marker="o",
-            color="0.35",
-            ms=4,
-            label=f"{fr[0]['strategy']} sweep" if fr else "sweep",
+            [], [], ls="-", marker="o", color=_family_colour(families, q), ms=4, label=f"{q} sweep"
         )
-    ]
+        for q in families
+    ] or [plt.Line2D([], [], ls="-", marker="o", color="0.35", ms=4, label="sweep")]
     handles += [plt.Line2D([], [], ls="", marker="o", mfc="none", mec="k", ms=10, label="knee")]
     handles += [
         plt.Line2D([], [], ls="", marker="D", color=_colour(q, k + 5), label=q)

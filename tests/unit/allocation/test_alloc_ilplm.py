@@ -3,9 +3,14 @@ ILPLM-exact (enumeration, hysteresis)."""
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
+
 import numpy as np
 import pytest
-from alloc_helpers import make_problem
+from alloc_helpers import daqp_plm, deliverable_range, make_problem, objective, problems
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from axlewise.control.allocation import allocate, make_params, new_state
 from axlewise.control.allocation.problem import STATE_MASK, STATE_SWITCH_TIME0
@@ -112,3 +117,38 @@ def test_hysteresis_dwell_margin_and_safety_switch():
     # without hysteresis the result does not depend on the state
     free = allocate(p.with_request(12e3), "ilplm-exact")
     assert list(free.em_on) == [True, False]
+
+
+@settings(max_examples=600, deadline=None, database=None, derandomize=True)
+@given(problems(), st.sampled_from([None, 0.3, 1.0]))
+def test_exact_is_the_minimum_over_on_sets_despite_skipped_sets(case, first):
+    # ilplm-exact skips the solve of an on/off set that provably cannot win (its reach falls
+    # short of the request, or its Lagrangian bound is above the best loss so far); the result
+    # must still be no worse than any set's optimum (daqp, every set), also with a held set from
+    # a previous call (hysteresis off: it may only win ties). (That the skipping changes no
+    # result at all was checked against the enumeration without it: bit-identical on 12 000
+    # problems of benchmarks/bench_allocation.py, 4x4 to 6x6, each with and without hysteresis.)
+    pytest.importorskip("daqp")
+    p, _topo, _ = case
+    f = p.force_request_n
+    lo, hi = deliverable_range(p)
+    assume(lo < f < hi)
+    has = (p.em_force_max_n > p.em_force_min_n) | (p.em_loss_c_w != 0) | (p.em_loss_off_w != 0)
+    machines = np.flatnonzero(has)
+    best = np.inf
+    for bits in itertools.product([False, True], repeat=machines.size):
+        on = np.zeros(p.n_axles, bool)
+        on[machines[list(bits)]] = True
+        q = dataclasses.replace(p, em_force_min_n=np.where(on | ~has, p.em_force_min_n, 0.0))
+        q = dataclasses.replace(q, em_force_max_n=np.where(on | ~has, p.em_force_max_n, 0.0))
+        x, y, flag = daqp_plm(q, f, em_on=on | ~has)
+        if flag >= 1 and abs(x.sum() + y.sum() - f) <= 1e-6 * max(abs(f), 1.0):
+            best = min(best, objective(p, x, y, on | ~has) + float(p.brake_loss_a_w_per_n2 @ y**2))
+    assume(np.isfinite(best))
+    state = new_state()
+    if first is not None:
+        allocate(p.with_request(first * f), "ilplm-exact", state=state, time_s=0.0)
+    r = allocate(p, "ilplm-exact", state=state, time_s=0.01)
+    assert r.status == "optimal"
+    tol = 1e-7 * max(abs(best), 1.0) + 1e-2  # daqp's primal tolerance (see test_alloc_safety)
+    assert r.objective_w <= best + tol, (r.objective_w, best)

@@ -59,6 +59,78 @@ def test_sweep_is_found_and_ordered_safest_last():
     assert set(f["references"]) == {"plm", "efu"}
 
 
+def _family_rows():
+    # a second family beside plm-margin: plm-weighted over w (larger is safer)
+    rows = _rows()
+    extra = [
+        {
+            "vehicle": "t",
+            "route": "r",
+            "mu": 0.4,
+            "strategy": "plm-weighted",
+            "strategy.u_max": np.nan,
+            "strategy.w": w,
+            "normalised_energy": e,
+            "index_study_p20": p,
+        }
+        for w, e, p in [(20.0, 1.04, 0.45), (0.0, 1.00, 0.40), (5.0, 1.02, 0.44)]
+    ]
+    return pd.concat([rows, pd.DataFrame(extra)], ignore_index=True)
+
+
+def test_several_families_each_get_a_front():
+    rows = _family_rows()
+    assert pareto.sweep_columns(rows) == [
+        ("plm-margin", "strategy.u_max"),
+        ("plm-weighted", "strategy.w"),
+    ]
+    assert pareto.sweep_column(rows) == ("plm-margin", "strategy.u_max")
+    fm, fw = pareto.fronts(rows)
+    assert (fm["strategy"], fw["strategy"]) == ("plm-margin", "plm-weighted")
+    assert list(fw["values"]) == [0.0, 5.0, 20.0]  # w: larger is safer
+    assert list(fw["energy"]) == [1.00, 1.02, 1.04]
+    # the references are the strategies that are not swept, for every family
+    assert set(fm["references"]) == set(fw["references"]) == {"plm", "efu"}
+    t = pareto.cost_table(rows)
+    assert list(t["strategy"]) == ["plm-margin"] * 3 + ["plm-weighted"] * 2
+    assert t["cost_per_0.01"].iloc[3] == pytest.approx(0.01 * 0.02 / 0.04)
+    # efu (1.05, 0.45) is also dominated by w = 20 (1.04, 0.45): listed once per family
+    dom = pareto.dominated_references(rows)
+    assert [(d["reference"], d["by"].split()[0]) for d in dom] == [
+        ("efu", "plm-margin"),
+        ("efu", "plm-weighted"),
+    ]
+
+
+def test_several_families_draw(tmp_path):
+    from axlewise.plots import matrix as mp
+    from axlewise.plots.results import save
+
+    path = save(mp.pareto_panels(_family_rows(), "t"), tmp_path / "pareto_f.png")
+    assert path.stat().st_size > 1000
+
+
+def test_builtin_pareto_family_experiment():
+    from axlewise.experiments.definition import load_experiment
+
+    e = load_experiment("pareto-family")
+    assert len(e) == 124
+    assert {r.strategy for r in e.runs} == {
+        "plm-margin",
+        "ilplm-margin",
+        "plm-weighted",
+        "efu",
+        "plm",
+        "ilplm",
+        "ilplm-exact",
+    }
+    for s, field in (("plm-margin", "u_max"), ("ilplm-margin", "u_max"), ("plm-weighted", "w")):
+        vals = {r.overrides[f"strategy.{field}"] for r in e.runs if r.strategy == s}
+        assert len(vals) >= 8, s
+    assert {r.route for r in e.runs} == {"r180", "mountain"}
+    assert len({r.key for r in e.runs}) == 124
+
+
 def test_knee_is_the_farthest_point_from_the_chord():
     # scaled axes: (0, 0), (0.1, 0.9), (0.3, 0.95), (1, 1): the second point is farthest
     assert pareto.knee_index([0.0, 0.1, 0.3, 1.0], [0.0, 0.9, 0.95, 1.0]) == 1
