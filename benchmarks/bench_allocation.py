@@ -1,6 +1,8 @@
 """Allocation speed: microseconds per call per strategy, next to daqp, on the same problems.
 
     python benchmarks/bench_allocation.py [--problems 10000] [--seed 1]
+    python benchmarks/bench_allocation.py --ab OTHER/src [--rounds 3]
+
 
 Prints, per strategy, (a) microseconds per call inside compiled code (a jitted loop over the
 problems that refills one ProblemArrays in place, as the simulation does) and (b) from Python
@@ -128,11 +130,75 @@ def _daqp_setup(packed_k, r):
     return H, f, A, bu, bl, sense
 
 
+AB_STRATEGIES = ("plm", "plm-margin", "ilplm-exact", "ilplm-margin")
+AB_TOPOLOGIES = ("4x4", "6x4", "8x4", "6x6")
+
+
+def compiled_times(per: int = 2000, seed: int = 1, repeat: int = 7) -> dict[str, float]:
+    """us per call inside compiled code, per ``topology:strategy`` (best of ``repeat``)."""
+    rng = np.random.default_rng(seed)
+    params = make_params(u_max=0.5, weight=1.0)
+    out_t = {}
+    for topo in AB_TOPOLOGIES:
+        packed, req = random_problems(topo, per, rng)
+        n = packed.shape[2]
+        for name in AB_STRATEGIES:
+            prob = ProblemArrays(*[np.zeros(n) for _ in ProblemArrays._fields])
+            out = new_output(n)
+            fn = STRATEGIES[name]
+            _loop(fn, prob, packed[:2], req[:2], params, new_state(), out)
+            t = _time(_loop, fn, prob, packed, req, params, new_state(), out, repeat=repeat)
+            out_t[f"{topo}:{name}"] = t / per * 1e6
+    return out_t
+
+
+def ab(other_src: str, rounds: int) -> None:
+    """A/B: this checkout against ``other_src`` (e.g. main's ``src``), alternating processes."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = str(Path(__file__).resolve().parents[1] / "src")
+    code = (
+        "import json, sys; sys.path.insert(0, sys.argv[1]); import bench_allocation as b; "
+        "print(json.dumps(b.compiled_times()))"
+    )
+    best: dict[str, dict[str, float]] = {"this": {}, "other": {}}
+    for k in range(rounds):
+        for label, src in (("other", other_src), ("this", here)):
+            env = {**os.environ, "PYTHONPATH": src}
+            load = os.getloadavg()[0]
+            res = subprocess.run(
+                [sys.executable, "-c", code, str(Path(__file__).resolve().parent)],
+                env=env,
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            times = json.loads(res.stdout.strip().splitlines()[-1])
+            for key, v in times.items():
+                best[label][key] = min(best[label].get(key, np.inf), v)
+            print(f"round {k + 1} {label:<5} (load {load:.1f}) done", flush=True)
+    print(f"{'topology:strategy':<20} {'other us':>9} {'this us':>8} {'ratio':>6}")
+    for key in best["this"]:
+        o, t = best["other"][key], best["this"][key]
+        print(f"{key:<20} {o:>9.3f} {t:>8.3f} {t / o:>6.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", type=int, default=10_000)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument(
+        "--ab", metavar="SRC", help="A/B inside compiled code against another checkout's src"
+    )
+    ap.add_argument("--rounds", type=int, default=3, help="alternating rounds for --ab")
     args = ap.parse_args()
+    if args.ab:
+        ab(args.ab, args.rounds)
+        return
     import daqp
 
     rng = np.random.default_rng(args.seed)
