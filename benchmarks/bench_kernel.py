@@ -2,8 +2,12 @@
 
 Each figure runs in fresh subprocesses, alternating reference and current (A B A B ...), so a
 drift of the machine's speed hits both; the medians and the ratio of medians are printed with
-the machine load. The reference is a source tree given with ``--reference`` (default: a
-temporary ``git worktree`` of ``--reference-rev``, today's main before the kernel rework).
+the machine load. The references are source trees given with ``--reference`` (repeatable) or
+temporary ``git worktree`` copies of ``--reference-rev`` (repeatable; default ``0164f75``, the
+tree issue 10's baseline was measured on); ``--current`` is the tree measured as current (this
+one by default). The loop figure also gives a CPU-time real-time factor (simulated s per CPU s
+of the ``simulate`` call), which scatters far less than the wall-clock one on a loaded machine.
+Issue 10's second pass: ``bench_kernel.py loop --reference-rev 0164f75 --reference-rev main``.
 
 Figures
     loop      closed-loop real-time factor, rigid-4x4 and rigid-6x4, r1758, plm (after compilation)
@@ -36,8 +40,12 @@ import axlewise as aw
 out = {}
 for veh in ("rigid-4x4", "rigid-6x4"):
     aw.simulate(veh, "circle-200m", "plm", mu=0.8)  # compile or load
+    c = time.process_time()
     r = aw.simulate(veh, "r1758", "plm", mu=0.4)
+    c = time.process_time() - c
     out[veh] = r.metadata["simulated_time_s"] / r.metadata["wall_time_s"]
+    # simulated s per CPU s of the whole call (less sensitive to other processes on the machine)
+    out[veh + " cpu"] = r.metadata["simulated_time_s"] / c
     out[veh + " km"] = r.metadata["route_length_m"] / 1000
 print(json.dumps(out))
 """
@@ -93,23 +101,43 @@ def timed(
     return time.perf_counter() - t
 
 
-def pairs(name: str, ref: Path, cur: Path, fn, repeats: int) -> None:
-    a, b = [], []
+def pairs(name: str, ref, cur: Path, fn, repeats: int) -> None:
+    """Run ``fn`` on each reference tree and the current tree in turn, ``repeats`` rounds."""
+    refs = list(ref) if isinstance(ref, (list, tuple)) else [ref]
+    trees = [*refs, cur]
+    labels = [f"reference{'' if len(refs) == 1 else k + 1}" for k in range(len(refs))] + ["current"]
+    res: list[list] = [[] for _ in trees]
+    loads = []
     for _ in range(repeats):
-        a.append(fn(ref))
-        b.append(fn(cur))
-    print(f"\n## {name} (load {load()})")
-    if isinstance(a[0], dict):
-        for k in a[0]:
-            ma, mb = statistics.median(x[k] for x in a), statistics.median(x[k] for x in b)
-            print(
-                f"  {k:22s} reference {ma:10.2f}   current {mb:10.2f}   current/reference {mb / ma:6.2f}"
+        for k, t in enumerate(trees):
+            res[k].append(fn(t))
+            loads.append(os.getloadavg()[0])
+    print(
+        f"\n## {name} (load {load()}; 1-min load during the runs {min(loads):.2f}-{max(loads):.2f})"
+    )
+    b = res[-1]
+    if isinstance(b[0], dict):
+        for key in b[0]:
+            med = [statistics.median(x[key] for x in r) for r in res]
+            cols = "   ".join(f"{lab} {m:10.2f}" for lab, m in zip(labels, med, strict=True))
+            ratios = "   ".join(
+                f"current/{lab} {med[-1] / m:6.2f}"
+                for lab, m in zip(labels[:-1], med, strict=False)
             )
+            runs = "; ".join(
+                f"{lab} " + " ".join(f"{x[key]:.0f}" for x in r)
+                for lab, r in zip(labels, res, strict=True)
+            )
+            print(f"  {key:22s} {cols}   {ratios}   (runs: {runs})")
     else:
-        ma, mb = statistics.median(a), statistics.median(b)
-        print(f"  reference {ma:8.2f} s (runs {', '.join(f'{x:.1f}' for x in a)})")
+        med = [statistics.median(r) for r in res]
+        for lab, m, r in zip(labels, med, res, strict=True):
+            print(f"  {lab:10s} {m:8.2f} s (runs {', '.join(f'{x:.1f}' for x in r)})")
         print(
-            f"  current   {mb:8.2f} s (runs {', '.join(f'{x:.1f}' for x in b)})   reference/current {ma / mb:5.2f}"
+            "   ".join(
+                f"{lab}/current {m / med[-1]:5.2f}"
+                for lab, m in zip(labels[:-1], med, strict=False)
+            )
         )
 
 
@@ -117,36 +145,43 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("figures", nargs="*", default=["loop", "run", "cold", "matrix", "memory"])
     ap.add_argument(
-        "--reference", type=Path, help="source tree of the reference (has src/axlewise)"
+        "--reference",
+        type=Path,
+        action="append",
+        help="source tree of a reference (has src/axlewise); repeat for several",
     )
     ap.add_argument(
-        "--reference-rev", default="0164f75", help="git revision for the reference worktree"
+        "--reference-rev",
+        action="append",
+        help="git revision for a reference worktree (default 0164f75, issue 10's baseline); repeat",
+    )
+    ap.add_argument(
+        "--current",
+        type=Path,
+        default=REPO,
+        help="source tree measured as current (default: this one)",
     )
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench-kernel-"))
-    ref = args.reference
-    if ref is None:
-        ref = tmp / "reference"
+    ref = list(args.reference or [])
+    made = []
+    revs = args.reference_rev or ([] if ref else ["0164f75"])
+    for k, rev in enumerate(revs):
+        tree = tmp / f"reference-{k}"
         subprocess.run(
-            [
-                "git",
-                "-C",
-                str(REPO),
-                "worktree",
-                "add",
-                "-q",
-                "--detach",
-                str(ref),
-                args.reference_rev,
-            ],
+            ["git", "-C", str(REPO), "worktree", "add", "-q", "--detach", str(tree), rev],
             check=True,
         )
-    cur = REPO
+        ref.append(tree)
+        made.append(tree)
+    cur = args.current
     print(
-        f"reference {ref} ({args.reference_rev if args.reference is None else 'given'}), current {cur}; "
+        f"references {', '.join(map(str, ref))} (revisions {revs}), current {cur}; "
         f"{os.cpu_count()} cores, load {load()}"
     )
+    if len(ref) == 1:
+        ref = ref[0]
     try:
         if "loop" in args.figures:
             pairs(
@@ -190,8 +225,8 @@ def main() -> None:
                 shutil.rmtree(out, ignore_errors=True)
                 return s
 
-            matrix(ref)  # warm both caches
-            matrix(cur)
+            for t in [*(ref if isinstance(ref, list) else [ref]), cur]:
+                matrix(t)  # warm every cache
             pairs(
                 "96-run study on 2 workers (warm cache)", ref, cur, matrix, max(1, args.repeats - 1)
             )
@@ -204,9 +239,9 @@ def main() -> None:
                 args.repeats,
             )
     finally:
-        if args.reference is None:
+        for tree in made:
             subprocess.run(
-                ["git", "-C", str(REPO), "worktree", "remove", "--force", str(ref)], check=False
+                ["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], check=False
             )
         shutil.rmtree(tmp, ignore_errors=True)
 

@@ -275,8 +275,16 @@ def slip_figures(table) -> dict[str, float]:
     }
 
 
-def run_one(vehicle: str, case: Case, strategy: str, dt_ms: float, record_hz: float) -> dict:
+def run_one(
+    vehicle: str,
+    case: Case,
+    strategy: str,
+    dt_ms: float,
+    record_hz: float,
+    extra: dict | None = None,
+) -> dict:
     ov = dict(case.overrides)
+    ov.update(extra or {})
     ov["sim.plant_dt_s"] = dt_ms / 1000.0
     ov["sim.record_rate_hz"] = record_hz
     r = aw.simulate(vehicle, case.route(), strategy, mu=case.mu, overrides=ov)
