@@ -139,7 +139,7 @@ from ..vehicle.layout import (
     out_wheel,
 )
 from ..vehicle.plant import plant_step
-from ..vehicle.tyre import C_PEX4, mf_peak_x
+from ..vehicle.tyres import tyre_peak_x, tyre_peak_x_asymmetric
 from ._recorder import record_row
 
 # Called every controller step with NamedTuples of ~45 arrays: inlined copies of the same
@@ -276,10 +276,10 @@ def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, 
         for side in range(2):
             fzw = axle_state[i, X_FZ_L + side]
             fyw = axle_state[i, X_FY_L + side]
-            d_t, k_t = mf_peak_x(mf, i, fzw / nt, mus, 1.0)
+            d_t, k_t = tyre_peak_x(mf, i, fzw / nt, mus, 1.0)
             k_b = k_t
-            if abs(mf[i, C_PEX4]) > 1e-4:  # drive/brake asymmetry of the curvature (presets: 3e-6)
-                d_b, k_b = mf_peak_x(mf, i, fzw / nt, mus, -1.0)
+            if tyre_peak_x_asymmetric(mf, i):  # braking peak of its own (PAC2002: PEX4)
+                d_b, k_b = tyre_peak_x(mf, i, fzw / nt, mus, -1.0)
             dpk = nt * d_t
             axle_state[i, X_HW_L + side] = math.sqrt(max(dpk * dpk - fyw * fyw, 0.0))
             if ctrl.slip_target_fixed > 0.0:

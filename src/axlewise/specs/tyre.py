@@ -1,8 +1,11 @@
-"""Tyre spec: geometry, rolling resistance and Magic Formula (PAC2002 / MF 5.x subset)."""
+"""Tyre spec: geometry, rolling resistance and the tyre model's parameters (PAC2002 Magic
+Formula by default, or any model of :mod:`axlewise.vehicle.tyres`)."""
 
 from __future__ import annotations
 
-from pydantic import Field
+from typing import Any
+
+from pydantic import Field, SerializeAsAny, ValidationInfo, field_validator, model_validator
 
 from .base import Spec
 
@@ -94,7 +97,11 @@ class MagicFormulaSpec(Spec):
 class TyreSpec(Spec):
     """One tyre (a dual-tyre wheel end is two of these, see ``AxleSpec.dual_tyres``).
 
-    ``mf_reference_mu`` is the road friction at which the Magic Formula coefficients were
+    ``model`` names the tyre model (:mod:`axlewise.vehicle.tyres`): ``"pac2002"`` (default)
+    takes its coefficients from the ``[mf]`` table, every other model from ``[params]``
+    (validated by the spec its module declares).
+
+    ``mf_reference_mu`` is the road friction at which the tyre-model coefficients were
     measured; the simulation scales the peak friction by ``mu / mf_reference_mu``.
     """
 
@@ -102,6 +109,10 @@ class TyreSpec(Spec):
     description: str = ""
     source: str = ""
     size: str = ""
+    model: str = Field(
+        default="pac2002",
+        description="tyre model (axlewise.vehicle.tyres.MODELS): 'pac2002' or 'brush'",
+    )
     unloaded_radius_m: float = Field(gt=0.2, le=1.0)
     rolling_radius_m: float = Field(gt=0.2, le=1.0, description="effective rolling radius [m]")
     rolling_resistance_coefficient: float = Field(ge=0, le=0.05, description="C_rr [-]")
@@ -124,4 +135,51 @@ class TyreSpec(Spec):
         le=5.0,
         description="slip regularisation speed (VXLOW) [m/s]: slips use max(|v_x|, this)",
     )
-    mf: MagicFormulaSpec
+    mf: MagicFormulaSpec | None = Field(
+        default=None, description="PAC2002 coefficients (model 'pac2002')"
+    )
+    params: SerializeAsAny[Spec] | None = Field(
+        default=None, description="parameters of a model other than 'pac2002'"
+    )
+
+    @field_validator("model")
+    @classmethod
+    def _known_model(cls, v: str) -> str:
+        from ..vehicle.tyres import model_names  # (the registry imports the compiled models)
+
+        if v not in model_names():
+            raise ValueError(f"unknown tyre model; allowed: {', '.join(model_names())}")
+        return v
+
+    @field_validator("params", mode="before")
+    @classmethod
+    def _model_params(cls, v: Any, info: ValidationInfo) -> Any:
+        model = info.data.get("model")
+        if model is None:  # the model name is wrong: that is the error to report
+            return None
+        if isinstance(v, dict):
+            from ..vehicle.tyres import get_model
+
+            spec = get_model(model).module.PARAMS
+            if spec is not None:
+                return spec.model_validate(v)
+        return v
+
+    @model_validator(mode="after")
+    def _sections(self) -> TyreSpec:
+        from ..vehicle.tyres import get_model
+
+        spec = get_model(self.model).module.PARAMS
+        if spec is None:  # PAC2002: the [mf] table
+            if self.mf is None:
+                raise ValueError(f"tyre model '{self.model}' needs its coefficients in [mf]")
+            if self.params is not None:
+                raise ValueError(f"tyre model '{self.model}' takes [mf], not [params]")
+        else:
+            if self.params is None:
+                raise ValueError(f"tyre model '{self.model}' needs its parameters in [params]")
+            if not isinstance(self.params, spec):
+                raise ValueError(f"[params] of tyre model '{self.model}' must be a {spec.__name__}")
+            if self.mf is not None:
+                raise ValueError(f"tyre model '{self.model}' takes [params], not [mf]")
+        return self

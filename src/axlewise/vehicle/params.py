@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import InputError
 from ..specs.sim import SimSpec
 from ..specs.vehicle import VehicleSpec
-from .tyre import N_MF, pack_mf
+from .tyres import ROW_WIDTH, pack_tyre
 
 ROLLING_RESISTANCE_LOW_SPEED_MPS = 0.1
 """Below this wheel speed the rolling-resistance force fades linearly to zero [m/s]."""
@@ -60,7 +60,8 @@ class PlantParams(NamedTuple):
     rolling_radius_m, rolling_resistance_coefficient, wheel_inertia_kgm2, low_speed_mps
         Per wheel end (inertia: n_tyres * J_tyre + J_rotor gr^2 / 2).
     mf, mu_reference
-        Packed Magic Formula row per axle (one tyre) and its reference friction.
+        Packed tyre-model row per axle (one tyre, ``vehicle.tyres.ROW_WIDTH`` wide, the model id
+        in its last column; PAC2002: the Magic Formula row) and its reference friction.
     """
 
     n_axles: int
@@ -230,6 +231,8 @@ def build_plant_params(
         ),
         wheel_inertia_kgm2=inertia,
         low_speed_mps=np.array([a.tyre.low_speed_mps for a in axles]),
-        mf=np.ascontiguousarray(np.vstack([pack_mf(a.tyre) for a in axles]).reshape(n, N_MF)),
+        mf=np.ascontiguousarray(
+            np.vstack([pack_tyre(a.tyre) for a in axles]).reshape(n, ROW_WIDTH)
+        ),
         mu_reference=np.array([a.tyre.mf_reference_mu for a in axles]),
     )

@@ -89,7 +89,7 @@ from .layout import (
     state_size,
 )
 from .params import PREDICTION_FADE_MPS, ROLLING_RESISTANCE_LOW_SPEED_MPS, PlantParams
-from .tyre import mf_forces
+from .tyres import tyre_forces
 
 
 @njit(cache=True, error_model="numpy")
@@ -242,7 +242,7 @@ def plant_step(state, inputs, p, dt, out):
                 vden = vlow  # regularised slips at low speed
             kappa = (rr * om - vcx) / vden
             alpha = -math.atan(vcy / vden)
-            fx, fy, dfx = mf_forces(p.mf, i, fz / nt, kappa, alpha, mu_s)
+            fx, fy, dfx = tyre_forces(p.mf, i, fz / nt, kappa, alpha, mu_s)
             fx *= nt
             fy *= nt
             # ---- semi-implicit spin update: J dw = dt (T - r (Fx + dFx/dw dw) - T_b)

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..specs.sim import SimSpec
 from ..specs.vehicle import VehicleSpec
+from . import tyres
 
 
 def _static(vehicle: VehicleSpec, g: float):
@@ -54,18 +55,14 @@ def equivalent_mass_kg(vehicle: VehicleSpec) -> float:
 
 
 def axle_cornering_stiffness(vehicle: VehicleSpec, sim: SimSpec | None = None) -> np.ndarray:
-    """Cornering stiffness of each axle at its static load [N/rad] (MF: pKy1 Fz0 sin(2 atan(Fz/(pKy2 Fz0))))."""
+    """Cornering stiffness of each axle at its static load [N/rad]: the tyre model's
+    ``cornering_stiffness`` (MF: pKy1 Fz0 sin(2 atan(Fz/(pKy2 Fz0)))) times the tyres on the axle."""
     g = (sim or SimSpec()).gravity_mps2
     _, fz = _static(vehicle, g)
     out = np.zeros(len(vehicle.axles))
     for i, a in enumerate(vehicle.axles):
         nt = 2 if a.dual_tyres else 1
-        mf = a.tyre.mf
-        fz0 = mf.fnomin_n * mf.lfzo
-        fz_t = fz[i] / (2 * nt)
-        out[i] = (
-            2 * nt * abs(mf.pky1 * fz0 * math.sin(2 * math.atan(fz_t / (mf.pky2 * fz0))) * mf.lky)
-        )
+        out[i] = 2 * nt * tyres.cornering_stiffness(tyres.pack_tyre(a.tyre), fz[i] / (2 * nt))
     return out
 
 
