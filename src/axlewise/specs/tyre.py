@@ -161,8 +161,9 @@ class TyreSpec(Spec):
             from ..vehicle.tyres import get_model
 
             spec = get_model(model).module.PARAMS
-            if spec is not None:
-                return spec.model_validate(v)
+            if spec is None:
+                raise ValueError(f"tyre model '{model}' takes [mf], not [params]")
+            return spec.model_validate(v)
         return v
 
     @model_validator(mode="after")
