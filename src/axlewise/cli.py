@@ -513,6 +513,7 @@ def show_vehicle(
     row("roll damping [kN m s/rad]", lambda a: f"{a.roll_damping_nms_per_rad / 1e3:,.0f}")
     row("roll-centre height [m]", lambda a: f"{a.roll_centre_height_m:.2f}")
     row("tyre", lambda a: a.tyre.size or a.tyre.name)
+    row("tyre model", lambda a: a.tyre.model)
     row("rolling radius [m]", lambda a: f"{a.tyre.rolling_radius_m:.3f}")
     row("brake force max [kN]", lambda a: f"{a.brake.force_max_n / 1e3:.0f}")
     row("machine", lambda a: a.drive.machine.name if a.drive else "-")

@@ -298,7 +298,9 @@ def test_bad_model_in_a_vehicle_toml_and_the_cli(tmp_path, capsys):
     good = _vehicle_toml(tmp_path, BRUSH, "good.toml")
     v = load_vehicle(good)
     assert {a.tyre.model for a in v.axles} == {"brush"}
+    capsys.readouterr()
     assert main(["show", "vehicle", str(good)]) == 0
+    assert "brush" in capsys.readouterr().out  # the row "tyre model"
 
 
 def test_missing_tir_file_in_a_vehicle_toml_exits_2_in_the_cli(tmp_path, capsys):
