@@ -1,6 +1,6 @@
 """Cost of the tyre-model seam (issue 13 item 2).
 
-1. The tyre call alone: a compiled loop over 2 million (F_z, kappa, alpha) points calling the
+1. The tyre call alone: a compiled loop over 1 million (F_z, kappa, alpha) points calling the
    Magic Formula directly (``mf_forces``, the code before the seam) and through the integer
    dispatch (``tyre_forces``) on the same packed rows, alternating, medians; and the brush
    model through the dispatch.
@@ -8,7 +8,9 @@
    subprocesses with ``PYTHONPATH`` = this checkout's ``src`` and ``OTHER_SRC`` (e.g. main's),
    each with its own numba cache, and prints the medians (after one warm-up run each).
 
-Run: ``python benchmarks/bench_tyre_models.py [--ab /path/to/main/src] [--repeats 5]``.
+Times are CPU times of the process (``time.process_time``: a shared machine's other load
+disturbs them less than wall times). Run:
+``python benchmarks/bench_tyre_models.py [--ab /path/to/main/src] [--repeats 5]``.
 """
 
 from __future__ import annotations
@@ -30,9 +32,9 @@ def loop_times() -> None:
 
     for vehicle, route in CASES:
         aw.simulate(vehicle, route, "plm", mu=0.4)  # warm (compile / load the cache)
-        t = time.perf_counter()
+        t = time.process_time()
         aw.simulate(vehicle, route, "plm", mu=0.4)
-        print(f"{vehicle}/{route} {time.perf_counter() - t:.4f}", flush=True)
+        print(f"{vehicle}/{route} {time.process_time() - t:.4f}", flush=True)
 
 
 def tyre_call(repeats: int) -> None:
@@ -60,7 +62,7 @@ def tyre_call(repeats: int) -> None:
         return s
 
     rng = np.random.default_rng(0)
-    n = 2_000_000
+    n = 1_000_000
     fz, k, a = rng.uniform(5e3, 6e4, n), rng.uniform(-0.3, 0.3, n), rng.uniform(-0.2, 0.2, n)
     pac = load_tyre("truck-315-80r22.5")
     mf, rows = pack_mf(pac)[None, :], pack_tyre(pac)[None, :]
@@ -74,9 +76,9 @@ def tyre_call(repeats: int) -> None:
             ("tyre_forces, pac2002", dispatched, rows),
             ("tyre_forces, brush", dispatched, brush),
         ):
-            t = time.perf_counter()
+            t = time.process_time()
             fn(arr, fz, k, a)
-            res[name].append((time.perf_counter() - t) / n * 1e9)
+            res[name].append((time.process_time() - t) / n * 1e9)
     print(f"tyre call, {n} points, median of {repeats} [ns per call]")
     for name, v in res.items():
         print(f"  {name:22s} {statistics.median(v):7.2f}  (min {min(v):.2f})")
@@ -101,10 +103,14 @@ def ab(other_src: str, repeats: int) -> None:
                 if line.strip():
                     case, sec = line.split()
                     times[tag].setdefault(case, []).append(float(sec))
-    print(f"closed loop, plm, mu 0.4: median wall time of {repeats} alternating runs [s]")
+    print(f"closed loop, plm, mu 0.4: median CPU time of {repeats} alternating runs [s]")
     for case in times["this"]:
-        a, b = statistics.median(times["this"][case]), statistics.median(times["other"][case])
-        print(f"  {case:20s} this {a:.3f}  other {b:.3f}  ratio {a / b:.3f}")
+        ta, tb = times["this"][case], times["other"][case]
+        a, b = statistics.median(ta), statistics.median(tb)
+        print(
+            f"  {case:20s} this {a:.3f} (min {min(ta):.3f})  other {b:.3f} (min {min(tb):.3f})"
+            f"  ratio of medians {a / b:.3f}, of minima {min(ta) / min(tb):.3f}"
+        )
 
 
 if __name__ == "__main__":

@@ -185,7 +185,10 @@ def _problem(
         allowed = _allowed_keys(model, loc[:-1])
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""
-        msg = f"unknown key '{key}'; allowed keys here: {', '.join(allowed)}{hint}"
+        msg = f"unknown key '{key}'" + (
+            f"; allowed keys here: {', '.join(allowed)}" if allowed else ""
+        )
+        msg += hint
         value = ...
     elif e["type"] == "missing":
         msg = f"missing required key '{loc[-1]}'" if loc else "missing required value"
@@ -365,8 +368,11 @@ def apply_overrides(
             else:
                 if part not in cur or cur[part] is None:
                     cur[part] = {}
+                # a table whose spec depends on another field (TyreSpec.params: the model's)
+                hook = getattr(cur_model, "section_model", None)
+                sub = hook(part, cur) if hook is not None else None
                 cur = cur[part]
-                cur_model = _inner_model(cur_model.model_fields[part].annotation)
+                cur_model = sub or _inner_model(cur_model.model_fields[part].annotation)
     return out
 
 

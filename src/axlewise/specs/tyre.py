@@ -142,6 +142,17 @@ class TyreSpec(Spec):
         default=None, description="parameters of a model other than 'pac2002'"
     )
 
+    @classmethod
+    def section_model(cls, field: str, data: Any) -> type[Spec] | None:
+        """The spec of the table ``field`` of the raw tyre ``data`` when it depends on the model
+        (``params``: the model's ``PARAMS``), else None (for ``--set ...tyre.params.<key>``)."""
+        if field != "params" or not isinstance(data, dict):
+            return None
+        from ..vehicle.tyres import BY_NAME
+
+        m = BY_NAME.get(data.get("model", "pac2002"))
+        return m.module.PARAMS if m is not None else None
+
     @field_validator("model")
     @classmethod
     def _known_model(cls, v: str) -> str:

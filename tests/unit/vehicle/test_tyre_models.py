@@ -264,13 +264,28 @@ def test_unknown_model_is_one_input_error_naming_the_field_and_the_models():
 def test_a_model_with_the_wrong_table():
     with pytest.raises(InputError, match=r"needs its parameters in \[params\]"):
         load_tyre("truck-315-80r22.5", {"model": "brush"})  # has [mf], no [params]
-    with pytest.raises(InputError) as e:
+    with pytest.raises(InputError, match="greater than 0") as e:
         load_tyre(BRUSH, {"params.mu": -0.1})
     assert e.value.location == "params.mu"
+    assert load_tyre(BRUSH, {"params.mu": 0.5}).params.mu == 0.5
+    with pytest.raises(InputError, match="did you mean 'mu'"):
+        load_tyre(BRUSH, {"params.mux": 0.5})  # the --set path knows the model's table
+    bad = resolve_path("tyres", BRUSH).read_text().replace("mu_load_slope", "mu_load_slop")
+    with pytest.raises(InputError, match="unknown key 'mu_load_slop'") as e:
+        load_tyre(_write(bad))
+    assert e.value.location == "params.mu_load_slop"
     with pytest.raises(InputError, match=r"takes \[mf\], not \[params\]"):
         load_tyre(BRUSH, {"model": "pac2002"})
     with pytest.raises(InputError, match=r"needs its coefficients in \[mf\]"):
         load_tyre(BRUSH, {"model": "pac2002", "params": None})
+
+
+def _write(text: str) -> Path:
+    import tempfile
+
+    p = Path(tempfile.mkdtemp()) / "tyre.toml"
+    p.write_text(text)
+    return p
 
 
 def _vehicle_toml(tmp_path, tyre: str, name="v.toml") -> Path:
@@ -298,6 +313,8 @@ def test_bad_model_in_a_vehicle_toml_and_the_cli(tmp_path, capsys):
     good = _vehicle_toml(tmp_path, BRUSH, "good.toml")
     v = load_vehicle(good)
     assert {a.tyre.model for a in v.axles} == {"brush"}
+    v = load_vehicle(good, {"axles[1].tyre.params.mu": 0.5})
+    assert (v.axles[0].tyre.params.mu, v.axles[1].tyre.params.mu) == (0.77751, 0.5)
     capsys.readouterr()
     assert main(["show", "vehicle", str(good)]) == 0
     assert "brush" in capsys.readouterr().out  # the row "tyre model"
