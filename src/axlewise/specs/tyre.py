@@ -111,7 +111,7 @@ class TyreSpec(Spec):
     size: str = ""
     model: str = Field(
         default="pac2002",
-        description="tyre model (axlewise.vehicle.tyres.MODELS): 'pac2002' or 'brush'",
+        description="tyre model: a name registered in axlewise.vehicle.tyres.MODELS",
     )
     unloaded_radius_m: float = Field(gt=0.2, le=1.0)
     rolling_radius_m: float = Field(gt=0.2, le=1.0, description="effective rolling radius [m]")
