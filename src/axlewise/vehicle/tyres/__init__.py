@@ -9,7 +9,8 @@ A tyre model is one module of this package with
   packed 2-D array ``rows`` (one row per axle):
   ``forces(rows, row, fz_n, kappa, alpha_rad, mu_scale) -> (fx_n, fy_n, dfx_dkappa_n)``,
   ``peak_x(rows, row, fz_n, mu_scale, side) -> (peak_n, kappa_peak)`` (``side`` +1 traction,
-  -1 braking) and ``peak_x_asymmetric(rows, row) -> bool`` (whether the braking peak differs);
+  -1 braking), ``peak_x_asymmetric(rows, row) -> bool`` (whether the braking peak differs)
+  and ``slip_stiffness_at(rows, row, fz_n)`` [N] (the creep-aware allocation's K_x);
 * ``cornering_stiffness(row, fz_n)`` [N/rad] and ``slip_stiffness(row, fz_n)`` [N] at zero slip
   on one 1-D packed row (the reference model).
 

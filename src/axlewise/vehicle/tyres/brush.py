@@ -163,6 +163,14 @@ def peak_x(rows, row, fz_n, mu_scale, side):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def slip_stiffness_at(rows, row, fz_n):
+    """Slip stiffness C_kappa at a load in compiled code [N] (2-D rows; 0 for no load)."""
+    if fz_n <= 0.0:
+        return 0.0
+    return _stiffness(rows[row, B_CK], rows[row, B_PX], fz_n, rows[row, B_FZ0])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def peak_x_asymmetric(rows, row):
     """False: braking and traction have the same peak."""
     return False

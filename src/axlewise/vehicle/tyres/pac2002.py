@@ -11,7 +11,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..tyre import C_PEX4, N_MF, cornering_stiffness, mf_forces, mf_peak_x, pack_mf, slip_stiffness
+from ..tyre import (
+    C_PEX4,
+    N_MF,
+    cornering_stiffness,
+    mf_forces,
+    mf_peak_x,
+    mf_slip_stiffness,
+    pack_mf,
+    slip_stiffness,
+)
 
 #: parameter spec of the model: None = the coefficients are ``TyreSpec.mf`` (the ``[mf]`` table)
 PARAMS = None
@@ -20,6 +29,7 @@ WIDTH = N_MF
 
 forces = mf_forces
 peak_x = mf_peak_x
+slip_stiffness_at = mf_slip_stiffness
 cornering_stiffness = cornering_stiffness
 slip_stiffness = slip_stiffness
 
