@@ -24,7 +24,7 @@ from axlewise.errors import InputError
 from axlewise.specs import load_tyre, load_vehicle
 from axlewise.specs.loader import resolve_path
 from axlewise.vehicle import tyres
-from axlewise.vehicle.tyre import mf_forces, mf_peak_x, pack_mf
+from axlewise.vehicle.tyre import mf_forces, mf_peak_x, mf_slip_stiffness, pack_mf
 from axlewise.vehicle.tyres import brush
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -85,7 +85,12 @@ def test_the_dispatch_reaches_each_model(name):
         )
         for side in (1.0, -1.0):
             assert tyres.tyre_peak_x(rows, 0, fz, 0.9, side) == mod.peak_x(rows, 0, fz, 0.9, side)
+        assert tyres.tyre_slip_stiffness(rows, 0, fz) == mod.slip_stiffness_at(rows, 0, fz)
+        assert tyres.tyre_slip_stiffness(rows, 0, fz) == pytest.approx(
+            tyres.slip_stiffness(rows[0], fz), rel=1e-12
+        )
     assert tyres.tyre_peak_x_asymmetric(rows, 0) == mod.peak_x_asymmetric(rows, 0)
+    assert tyres.tyre_slip_stiffness(rows, 0, 0.0) == 0.0
     assert tyres.tyre_forces(rows, 0, 3e4, 0.05, 0.0, 1.0)[0] > 1e3
 
 
@@ -111,6 +116,7 @@ def test_pac2002_through_the_dispatch_is_bit_identical(name):
             mf, 0, fz, kappa, alpha, mu
         )
         assert tyres.tyre_peak_x(rows, 0, fz, mu, -1.0) == mf_peak_x(mf, 0, fz, mu, -1.0)
+        assert tyres.tyre_slip_stiffness(rows, 0, fz) == mf_slip_stiffness(mf, 0, fz)
     assert not tyres.tyre_peak_x_asymmetric(rows, 0)  # PEX4 3e-6 (the kernel's old test)
 
 

@@ -277,9 +277,9 @@ def axle_creep_w_per_n2(vehicle: VehicleSpec, axle_speed_mps, axle_fz_n) -> np.n
     """Creep-loss coefficients of ``vehicle``'s axles [W/N^2] (:func:`creep_coefficient`).
 
     Each wheel end carries half its axle's load (no lateral load transfer) over its tyres; the
-    slip stiffness is the tyre's Magic Formula K_x at that load.
+    slip stiffness is the tyre model's K_x at that load (PAC2002: the Magic Formula's).
     """
-    from ...vehicle.tyre import mf_slip_stiffness, pack_mf
+    from ...vehicle.tyres import pack_tyre, tyre_slip_stiffness
 
     n = vehicle.n_axles
     v = _per_axle(axle_speed_mps, n, "axle_speed_mps", minimum=0.0)
@@ -287,8 +287,8 @@ def axle_creep_w_per_n2(vehicle: VehicleSpec, axle_speed_mps, axle_fz_n) -> np.n
     out = np.zeros(n)
     for i, axle in enumerate(vehicle.axles):
         nt = 2 if axle.dual_tyres else 1
-        mf = pack_mf(axle.tyre).reshape(1, -1)
-        k_end = nt * float(mf_slip_stiffness(mf, 0, 0.5 * fz[i] / nt))
+        mf = pack_tyre(axle.tyre).reshape(1, -1)
+        k_end = nt * float(tyre_slip_stiffness(mf, 0, 0.5 * fz[i] / nt))
         out[i] = float(creep_coefficient(v[i], k_end, k_end))
     return out
 

@@ -17,7 +17,8 @@ A tyre model is one module of this package with
 :data:`MODELS` registers each model with its name (``TyreSpec.model``) and its integer id. The
 packed row of every axle is :data:`ROW_WIDTH` wide; the model's columns come first, the id is
 in column :data:`C_MODEL`. The compiled kernel dispatches on that integer in
-:mod:`._dispatch` (``tyre_forces``, ``tyre_peak_x``, ``tyre_peak_x_asymmetric``), a file
+:mod:`._dispatch` (``tyre_forces``, ``tyre_peak_x``, ``tyre_peak_x_asymmetric``,
+``tyre_slip_stiffness``), a file
 **generated from** :data:`MODELS` (``python -m axlewise.vehicle.tyres``; a test fails when it is
 out of date). numba cannot cache a function passed as an argument, so the dispatch is an
 ``if``/``elif`` on the id inside one cached function: the registry is for models inside
@@ -63,6 +64,7 @@ CONTRACT = (
     "forces",
     "peak_x",
     "peak_x_asymmetric",
+    "slip_stiffness_at",
     "cornering_stiffness",
     "slip_stiffness",
 )
@@ -71,6 +73,7 @@ KERNEL_FUNCTIONS = {
     "forces": ("tyre_forces", "rows, row, fz_n, kappa, alpha_rad, mu_scale", "0.0, 0.0, 0.0"),
     "peak_x": ("tyre_peak_x", "rows, row, fz_n, mu_scale, side", "0.0, 0.1"),
     "peak_x_asymmetric": ("tyre_peak_x_asymmetric", "rows, row", "False"),
+    "slip_stiffness_at": ("tyre_slip_stiffness", "rows, row, fz_n", "0.0"),
 }
 
 
@@ -177,11 +180,23 @@ def write_dispatch() -> bool:
     return True
 
 
-from ._dispatch import (  # noqa: E402  (generated from MODELS above)
-    tyre_forces,
-    tyre_peak_x,
-    tyre_peak_x_asymmetric,
-)
+try:
+    from ._dispatch import (  # noqa: E402  (generated from MODELS above)
+        tyre_forces,
+        tyre_peak_x,
+        tyre_peak_x_asymmetric,
+        tyre_slip_stiffness,
+    )
+except ImportError:  # out of date (a contract function added): regenerate it, the only way on
+    import warnings
+
+    _STALE = f"{DISPATCH_FILE} is out of date: run `python -m axlewise.vehicle.tyres`"
+    warnings.warn(_STALE, RuntimeWarning, stacklevel=2)
+
+    def _stale(*args):
+        raise RuntimeError(_STALE)
+
+    tyre_forces = tyre_peak_x = tyre_peak_x_asymmetric = tyre_slip_stiffness = _stale
 
 __all__ = [
     "C_MODEL",
@@ -197,4 +212,5 @@ __all__ = [
     "tyre_forces",
     "tyre_peak_x",
     "tyre_peak_x_asymmetric",
+    "tyre_slip_stiffness",
 ]

@@ -45,3 +45,14 @@ def tyre_peak_x_asymmetric(rows, row):
     if model == 1.0:
         return _m1.peak_x_asymmetric(rows, row)
     return False
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def tyre_slip_stiffness(rows, row, fz_n):
+    """``slip_stiffness_at`` of the tyre model whose id is in ``rows[row, C_MODEL]``."""
+    model = rows[row, C_MODEL]
+    if model == 0.0:
+        return _m0.slip_stiffness_at(rows, row, fz_n)
+    if model == 1.0:
+        return _m1.slip_stiffness_at(rows, row, fz_n)
+    return 0.0
