@@ -144,7 +144,7 @@ from ..vehicle.layout import (
     out_wheel,
 )
 from ..vehicle.plant import plant_step
-from ..vehicle.tyre import C_PEX4, mf_peak_x, mf_slip_stiffness
+from ..vehicle.tyres import tyre_peak_x, tyre_peak_x_asymmetric, tyre_slip_stiffness
 from ._recorder import record_row
 
 # Called every controller step with NamedTuples of ~45 arrays: inlined copies of the same
@@ -281,10 +281,10 @@ def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, 
         for side in range(2):
             fzw = axle_state[i, X_FZ_L + side]
             fyw = axle_state[i, X_FY_L + side]
-            d_t, k_t = mf_peak_x(mf, i, fzw / nt, mus, 1.0)
+            d_t, k_t = tyre_peak_x(mf, i, fzw / nt, mus, 1.0)
             k_b = k_t
-            if abs(mf[i, C_PEX4]) > 1e-4:  # drive/brake asymmetry of the curvature (presets: 3e-6)
-                d_b, k_b = mf_peak_x(mf, i, fzw / nt, mus, -1.0)
+            if tyre_peak_x_asymmetric(mf, i):  # braking peak of its own (PAC2002: PEX4)
+                d_b, k_b = tyre_peak_x(mf, i, fzw / nt, mus, -1.0)
             dpk = nt * d_t
             axle_state[i, X_HW_L + side] = math.sqrt(max(dpk * dpk - fyw * fyw, 0.0))
             if ctrl.slip_target_fixed > 0.0:
@@ -297,8 +297,8 @@ def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, 
             axle_state[i, X_KB_L + side] = k_b
         if ctrl.creep_aware:
             # the tyres' creep loss k (x + y)^2 in the allocation's objective (creep.py, C1)
-            k_l = nt * mf_slip_stiffness(mf, i, axle_state[i, X_FZ_L] / nt)
-            k_r = nt * mf_slip_stiffness(mf, i, axle_state[i, X_FZ_L + 1] / nt)
+            k_l = nt * tyre_slip_stiffness(mf, i, axle_state[i, X_FZ_L] / nt)
+            k_r = nt * tyre_slip_stiffness(mf, i, axle_state[i, X_FZ_L + 1] / nt)
             prob.creep_w_per_n2[i] = creep_coefficient(prob.axle_speed_mps[i], k_l, k_r)
         if ctrl.grip_wheel:
             # friction rows per wheel: the axle's total within the sum of its wheels' circles, and
