@@ -42,7 +42,7 @@ THREE_MACHINES = {"6x6": [(True, 0.35), (True, 0.35), (True, 0.30)]}
 
 
 def random_problems(topo: str, m: int, rng: np.random.Generator, creep: bool = False):
-    """m packed problems (m, 13, n) and requests (m,) of one topology (``creep``: with the tyres'
+    """m packed problems (m, 17, n) and requests (m,) of one topology (``creep``: with the tyres'
     creep loss k = v / 4 (2 / K), K of 0.3-1.5 MN per wheel end, as ``sim.allocation_creep``)."""
     axles = {**TOPOLOGIES, **THREE_MACHINES}[topo]
     n = len(axles)

@@ -2,7 +2,7 @@
 
 Calling a compiled strategy with its NamedTuple arguments from Python costs several
 microseconds of argument typing. :class:`Allocator` keeps everything preallocated and calls a
-thin compiled wrapper with a packed problem (one ``(13, n)`` array, rows in
+thin compiled wrapper with a packed problem (one ``(17, n)`` array, rows in
 ``ProblemArrays._fields`` order), which brings a call from Python below a microsecond or two.
 """
 
@@ -53,6 +53,10 @@ def _views(packed, buf, out_i):
         packed[10],
         packed[11],
         packed[12],
+        packed[13],
+        packed[14],
+        packed[15],
+        packed[16],
     )
     out = AllocationArrays(
         out_f[0],
@@ -137,7 +141,7 @@ PACKED = {
 
 
 def pack(problem: AllocationProblem) -> np.ndarray:
-    """The ``(13, n)`` packed array of a problem (rows in ``ProblemArrays._fields`` order)."""
+    """The ``(17, n)`` packed array of a problem (rows in ``ProblemArrays._fields`` order)."""
     return np.ascontiguousarray(
         np.stack([np.asarray(getattr(problem, f), dtype=np.float64) for f in ProblemArrays._fields])
     )

@@ -26,6 +26,17 @@ still applies). Moving braking onto an unpowered axle turns regeneration into br
 spends the steer axle's lateral reserve, which decides the study's index on the 6x4 (eq 5.26,
 min(I_1, I_2 + I_3)); docs/allocation.md, "Safety-aware strategies". With the cap every axle's
 force is bounded by a constant or by ``h_i(u)``, so ``T(u)`` keeps its properties.
+
+**Per wheel.** When the problem carries per-wheel grip data (``wheel_peak_*``, ``wheel_fy_*``,
+filled by the kernel with ``sim.allocation_friction = "wheel"``), the level ``u`` limits every
+wheel end's utilisation ``sqrt(Fx_w^2 + Fy_w^2) / D_w`` instead: with the wheel rows
+``h_w(u) = sqrt(max((u D_w)^2 - Fy_w^2, 0))`` combined as :func:`~.build.apply_wheel_rows`
+combines them, the axle row is ``h_l(u) + h_r(u)`` and the machine's share (open differential,
+equal halves) ``|x_i| <= 2 min(h_l(u), h_r(u))``. Then the brake split of
+:func:`~.build.split_axle_brake` at the rows of level ``u`` keeps every wheel at ``u_w <= u``;
+the strategies leave ``u`` in work column :data:`COL_LEVEL` for the kernel's split. ``T(u)`` is
+a sum of minima of constants and concave non-decreasing ``h_w(u)`` on ``u >= u_0 = max_w
+Fy_w / D_w``, so the min-max level is found as before.
 """
 
 from __future__ import annotations
@@ -44,6 +55,49 @@ from .problem import PARAM_U_MAX
 COL_SAVED_H = 18
 #: work column holding each axle's cap row |s_i| <= cap_i (inf: none; see the module docstring)
 COL_CAP = 50
+#: work column (every axle) where the margin strategies leave the level u they allocated at, so
+#: the kernel splits the brakes at the wheel rows of that level (0: not set, i.e. u = 1)
+COL_LEVEL = 51
+#: work columns holding each axle's original machine bounds while the per-wheel box is in place
+COL_SAVED_EM_MIN = 52
+COL_SAVED_EM_MAX = 53
+
+
+@njit(cache=True, inline="always")
+def wheel_row_n(peak_n, fy_n, u):
+    """h_w(u) = sqrt(max((u D_w)^2 - Fy_w^2, 0)) [N]: a wheel end's longitudinal room at level u.
+
+    At ``u = 1`` bit for bit the kernel's ``sqrt(max(D^2 - Fy^2, 0))``.
+    """
+    d = u * peak_n
+    return math.sqrt(max(d * d - fy_n * fy_n, 0.0))
+
+
+@njit(cache=True, inline="always")
+def has_wheels(prob, i):
+    """True if axle ``i`` carries per-wheel grip data (D_left + D_right > 0)."""
+    return prob.wheel_peak_left_n[i] + prob.wheel_peak_right_n[i] > 0.0
+
+
+@njit(cache=True, inline="always")
+def _wheel_rows(prob, i, u):
+    """h_l(u), h_r(u) [N] and their derivatives in u [N] (0 where h_w(u) = 0)."""
+    dl = prob.wheel_peak_left_n[i]
+    dr = prob.wheel_peak_right_n[i]
+    hl = wheel_row_n(dl, prob.wheel_fy_left_n[i], u)
+    hr = wheel_row_n(dr, prob.wheel_fy_right_n[i], u)
+    sl = u * dl * dl / hl if hl > 0.0 else 0.0
+    sr = u * dr * dr / hr if hr > 0.0 else 0.0
+    return hl, hr, sl, sr
+
+
+@njit(cache=True, inline="always")
+def machine_box_n(prob, i, u):
+    """Bound of |x_i| at level u [N]: 2 min(h_l(u), h_r(u)) with per-wheel data, else inf."""
+    if not has_wheels(prob, i):
+        return math.inf
+    hl, hr, _, _ = _wheel_rows(prob, i, u)
+    return 2.0 * min(hl, hr)
 
 
 @njit(cache=True, inline="always")
@@ -56,7 +110,13 @@ def _grip2(prob, i):
 
 @njit(cache=True, inline="always")
 def margin_row_n(prob, i, u):
-    """h_i(u) = sqrt(max(u^2 G_i^2 - Fy_i^2, 0)) [N], never above the axle's own row h_i."""
+    """h_i(u) = sqrt(max(u^2 G_i^2 - Fy_i^2, 0)) [N], never above the axle's own row h_i.
+
+    With per-wheel data the axle row of level u, h_l(u) + h_r(u) (never above h_i either).
+    """
+    if has_wheels(prob, i):
+        hl, hr, _, _ = _wheel_rows(prob, i, u)
+        return min(hl + hr, prob.friction_limit_n[i])
     fy = prob.axle_fy_n[i]
     r = u * u * _grip2(prob, i) - fy * fy
     return min(math.sqrt(max(r, 0.0)), prob.friction_limit_n[i])
@@ -82,12 +142,55 @@ def _capacity(prob, i, sign, work):
 
 
 @njit(cache=True, inline="always")
+def _wheel_reach(prob, i, u, sign, cap):
+    """Largest |s_i| of an axle with per-wheel data at level u [N], and its derivative in u.
+
+    Traction: min(cap, 2 min(h_l, h_r)) (the brakes cannot add traction; the box is below the
+    row). Braking: min(cap, min(-x_min, 2 min(h_l, h_r)) - y_min, h_l + h_r). ``cap`` is the
+    u = 1 capacity of :func:`_capacity`, a constant in u.
+    """
+    hl, hr, sl, sr = _wheel_rows(prob, i, u)
+    box = 2.0 * hl
+    dbox = 2.0 * sl
+    if hr < hl:
+        box = 2.0 * hr
+        dbox = 2.0 * sr
+    best = cap
+    slope = 0.0
+    if sign > 0:
+        if box < best:
+            best = box
+            slope = dbox
+        return best, slope
+    # braking: the machine's part within its box, the brake's on top, the total within the row
+    x_room = -prob.em_force_min_n[i]
+    x_slope = 0.0
+    if box < x_room:
+        x_room = box
+        x_slope = dbox
+    part = x_room - prob.brake_force_min_n[i]
+    if part < best:
+        best = part
+        slope = x_slope
+    row = hl + hr
+    if row < best:
+        best = row
+        slope = sl + sr
+    return best, slope
+
+
+@njit(cache=True, inline="always")
 def _reach(prob, u, sign, work):
     """T(u) (sign > 0) or D(u) (sign < 0) [N] and its derivative in u [N]."""
     total = 0.0
     slope = 0.0
     for i in range(prob.em_force_min_n.shape[0]):
         cap = _capacity(prob, i, sign, work)
+        if has_wheels(prob, i):
+            t, d = _wheel_reach(prob, i, u, sign, cap)
+            total += t
+            slope += d
+            continue
         g2 = _grip2(prob, i)
         fy = prob.axle_fy_n[i]
         r = u * u * g2 - fy * fy
@@ -103,9 +206,19 @@ def _reach(prob, u, sign, work):
 
 @njit(cache=True, inline="always")
 def lateral_floor(prob):
-    """u_0 = max_i Fy_i / G_i: no allocation has a lower largest utilisation [-]."""
+    """u_0 = max_i Fy_i / G_i (per wheel: max_w Fy_w / D_w): no allocation has a lower largest
+    utilisation [-]."""
     u0 = 0.0
     for i in range(prob.em_force_min_n.shape[0]):
+        if has_wheels(prob, i):
+            # per wheel: u_w >= Fy_w / D_w (an unloaded wheel end, D_w = 0, counts as 0)
+            dl = prob.wheel_peak_left_n[i]
+            dr = prob.wheel_peak_right_n[i]
+            if dl > 0.0:
+                u0 = max(u0, prob.wheel_fy_left_n[i] / dl)
+            if dr > 0.0:
+                u0 = max(u0, prob.wheel_fy_right_n[i] / dr)
+            continue
         g2 = _grip2(prob, i)
         if g2 > 0.0:
             fy = prob.axle_fy_n[i]
@@ -164,20 +277,38 @@ def target_level(prob, request_n, u_max, work):
 
 @njit(cache=True, inline="always")
 def tighten_rows(prob, u, work):
-    """Replace every axle's row by min(h_i(u), cap_i) in place (the originals go to ``work``)."""
+    """Replace every axle's row by min(h_i(u), cap_i) in place (the originals go to ``work``);
+    with per-wheel data also the machine bounds by the box ``|x_i| <= 2 min(h_l(u), h_r(u))``.
+    Leaves ``u`` in :data:`COL_LEVEL` (the kernel's brake split)."""
     for i in range(prob.em_force_min_n.shape[0]):
+        work[i, COL_LEVEL] = u
         h = prob.friction_limit_n[i]
         work[i, COL_SAVED_H] = h
+        work[i, COL_SAVED_EM_MIN] = prob.em_force_min_n[i]
+        work[i, COL_SAVED_EM_MAX] = prob.em_force_max_n[i]
         if u < 1.0:
             h = margin_row_n(prob, i, u)
+            if has_wheels(prob, i):
+                box = machine_box_n(prob, i, u)
+                prob.em_force_max_n[i] = min(prob.em_force_max_n[i], box)
+                prob.em_force_min_n[i] = max(prob.em_force_min_n[i], -box)
         prob.friction_limit_n[i] = min(h, work[i, COL_CAP])
 
 
 @njit(cache=True, inline="always")
 def restore_rows(prob, work):
-    """Undo :func:`tighten_rows`."""
+    """Undo :func:`tighten_rows` (the level stays in :data:`COL_LEVEL`)."""
     for i in range(prob.em_force_min_n.shape[0]):
         prob.friction_limit_n[i] = work[i, COL_SAVED_H]
+        prob.em_force_min_n[i] = work[i, COL_SAVED_EM_MIN]
+        prob.em_force_max_n[i] = work[i, COL_SAVED_EM_MAX]
+
+
+@njit(cache=True, inline="always")
+def _set_level(work, u):
+    """Leave the level ``u`` in :data:`COL_LEVEL` (every axle)."""
+    for i in range(work.shape[0]):
+        work[i, COL_LEVEL] = u
 
 
 @njit(cache=True, inline="always")
@@ -202,10 +333,13 @@ def _set_caps(prob, x, y, work):
 
 @njit(cache=True, inline="always")
 def _within(prob, x, y, u_max):
-    """True if the allocation's every axle is at utilisation <= ``u_max`` (rows: as now)."""
+    """True if the allocation's every axle (per-wheel data: every wheel, with the machine's
+    equal halves and the brake split at level ``u_max``) is at utilisation <= ``u_max``."""
     for i in range(prob.em_force_min_n.shape[0]):
         s = x[i] + y[i]
         if abs(s) > margin_row_n(prob, i, u_max) * (1.0 + 1e-12):
+            return False
+        if abs(x[i]) > machine_box_n(prob, i, u_max) * (1.0 + 1e-12):
             return False
     return True
 
@@ -226,6 +360,7 @@ def plm_margin(prob, request_n, time_s, params, state, out):
         # are their cap rows
         status = plm(prob, request_n, time_s, params, state, out)
         if _within(prob, out.em_force_n, out.brake_force_n, u_max):
+            _set_level(out.work, u_max)
             return status
         _set_caps(prob, out.em_force_n, out.brake_force_n, out.work)
     u = target_level(prob, request_n, u_max, out.work)

@@ -103,6 +103,17 @@ class ProblemArrays(NamedTuple):
     axle_fz_n: np.ndarray
     axle_fy_n: np.ndarray
     creep_w_per_n2: np.ndarray  # tyre creep loss k_i (x_i + y_i)^2 [W/N^2]; 0 = not modelled
+    # per-wheel grip (sim.allocation_friction = "wheel"): peak force D_w at the wheel end's load
+    # and its lateral force |Fy_w| [N]; an axle with D_left + D_right = 0 has no per-wheel data
+    # (the margin strategies then use the axle's row, docs/allocation.md "Safety-aware strategies")
+    wheel_peak_left_n: np.ndarray
+    wheel_peak_right_n: np.ndarray
+    wheel_fy_left_n: np.ndarray
+    wheel_fy_right_n: np.ndarray
+
+
+#: ProblemArrays fields that are per-wheel data (optional in AllocationProblem, default 0)
+WHEEL_FIELDS = ("wheel_peak_left_n", "wheel_peak_right_n", "wheel_fy_left_n", "wheel_fy_right_n")
 
 
 class AllocationArrays(NamedTuple):
@@ -122,8 +133,9 @@ class AllocationArrays(NamedTuple):
 
 WORK_COLS = (
     # 18 structured solver (qp.py), 1 margin rows (margin.py), 31 weighted path (weighted.py),
-    # 1 margin cap rows (margin.py, appended last so the other columns keep their places)
-    51
+    # 1 margin cap rows (margin.py, appended last so the other columns keep their places),
+    # 3 margin per-wheel: the level the kernel splits the brakes at, the saved machine bounds
+    54
 )
 
 
@@ -274,6 +286,12 @@ class AllocationProblem:
         ``k_i (x_i + y_i)^2``, ``k_i = v_i / 4 (1/K_left + 1/K_right)`` with K the wheel ends'
         slip stiffness (see :func:`~.build.creep_coefficient`); added to the objective every
         loss-minimising strategy minimises. Optional: default 0 (the study's objective).
+    wheel_peak_left_n, wheel_peak_right_n, wheel_fy_left_n, wheel_fy_right_n
+        Per-wheel grip data (``sim.allocation_friction = "wheel"``): each wheel end's peak
+        longitudinal force D_w at its load [N], >= 0, and its lateral force Fy_w [N] (sign
+        irrelevant). Used only by the margin strategies, which then limit every wheel's
+        utilisation ``sqrt(Fx_w^2 + Fy_w^2) / D_w`` (docs/allocation.md). Optional: default 0 =
+        no per-wheel data (an axle with ``D_left + D_right = 0`` uses its axle row).
     """
 
     em_force_min_n: np.ndarray
@@ -290,6 +308,10 @@ class AllocationProblem:
     axle_fz_n: np.ndarray | None = field(default=None)
     axle_fy_n: np.ndarray | None = field(default=None)
     creep_w_per_n2: np.ndarray | None = field(default=None)
+    wheel_peak_left_n: np.ndarray | None = field(default=None)
+    wheel_peak_right_n: np.ndarray | None = field(default=None)
+    wheel_fy_left_n: np.ndarray | None = field(default=None)
+    wheel_fy_right_n: np.ndarray | None = field(default=None)
     source: str = field(default="allocation problem", compare=False)
 
     def __post_init__(self) -> None:
@@ -368,6 +390,23 @@ class AllocationProblem:
                 )
         k.flags.writeable = False
         object.__setattr__(self, "creep_w_per_n2", k)
+        for name in WHEEL_FIELDS:
+            w = getattr(self, name)
+            if w is None:
+                w = np.zeros(n)
+            else:
+                w = np.array(w, dtype=np.float64).reshape(-1)
+                peak = name.startswith("wheel_peak")
+                if w.size != n or not np.all(np.isfinite(w)) or (peak and np.any(w < 0)):
+                    raise InputError(
+                        "needs one finite value per axle" + (" >= 0 N" if peak else " [N]"),
+                        source=self.source,
+                        location=name,
+                        value=w.tolist(),
+                    )
+                w = np.abs(w)
+            w.flags.writeable = False
+            object.__setattr__(self, name, w)
         req = self.force_request_n
         if not isinstance(req, int | float | np.floating | np.integer) or not math.isfinite(
             float(req)

@@ -1,0 +1,258 @@
+"""plm-margin / ilplm-margin with per-wheel grip data: every wheel end's utilisation
+sqrt(Fx_w^2 + Fy_w^2) / D_w <= u_max (machine split equally, brakes split as the kernel splits
+them at the margin's level), min-max over wheels when out of reach; no wheel data = the axle
+formulation bit for bit."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from alloc_helpers import check_feasible, daqp_plm, deliverable_range, objective, problems
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from test_alloc_safety import margin_caps
+
+from axlewise.control.allocation import allocate
+
+SETTINGS = dict(
+    deadline=None, database=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+TOPOS = ("4x4", "6x4", "8x4")
+DAQP_ABS_W = 1e-2  # as in test_alloc_safety
+
+
+def wheel_rows(peak, fy, u):
+    """Independent h_w(u) = sqrt(max((u D)^2 - Fy^2, 0))."""
+    return np.sqrt(np.maximum((u * peak) ** 2 - fy**2, 0.0))
+
+
+@st.composite
+def wheel_cases(draw):
+    """A problem of ``alloc_helpers.problems`` turned into the kernel's per-wheel form: wheel
+    peaks D_w and lateral forces Fy_w, the axle row h_l + h_r and the machine bounds within
+    +-2 min(h_l, h_r) (as ``apply_wheel_rows``); sometimes an axle without wheel data."""
+    p, topo, _ = draw(problems(topology=draw(st.sampled_from(TOPOS))))
+    n = p.n_axles
+    base = np.maximum(p.friction_limit_n, 1.0)
+    split = np.array(draw(st.lists(st.floats(0.2, 0.8), min_size=n, max_size=n)))
+    dl = 1.05 * base * split
+    dr = 1.05 * base * (1.0 - split)
+    fyr = st.sampled_from([0.0, 0.3, 1.0]) | st.floats(0.0, 1.0)
+    rl = np.array(draw(st.lists(fyr, min_size=n, max_size=n)))
+    rr = np.array(draw(st.lists(fyr, min_size=n, max_size=n)))
+    fyl, fyr_ = rl * dl, rr * dr
+    no_wheels = np.array(draw(st.lists(st.booleans(), min_size=n, max_size=n))) & draw(
+        st.booleans()
+    )
+    hl, hr = wheel_rows(dl, fyl, 1.0), wheel_rows(dr, fyr_, 1.0)
+    h = np.where(no_wheels, p.friction_limit_n, hl + hr)
+    box = np.where(no_wheels, np.inf, 2 * np.minimum(hl, hr))
+    q = dataclasses.replace(
+        p,
+        friction_limit_n=h,
+        em_force_max_n=np.minimum(p.em_force_max_n, box),
+        em_force_min_n=np.maximum(p.em_force_min_n, -box),
+        axle_fy_n=np.where(no_wheels, 0.3 * h, fyl + fyr_),
+        wheel_peak_left_n=np.where(no_wheels, 0.0, dl),
+        wheel_peak_right_n=np.where(no_wheels, 0.0, dr),
+        wheel_fy_left_n=np.where(no_wheels, 0.0, fyl),
+        wheel_fy_right_n=np.where(no_wheels, 0.0, fyr_),
+    )
+    u_max = draw(st.sampled_from([1.0, 0.9, 0.5, 0.2]) | st.floats(0.02, 1.0))
+    return q, topo, u_max
+
+
+def has_wheels(p):
+    return p.wheel_peak_left_n + p.wheel_peak_right_n > 0
+
+
+def axle_utilisation(p, s):
+    """(S1) of an axle without wheel data (independent)."""
+    g = np.hypot(p.friction_limit_n, p.axle_fy_n)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(g > 0, np.hypot(s, p.axle_fy_n) / np.where(g > 0, g, 1.0), 0.0)
+
+
+def wheel_utilisation(p, x, y, level):
+    """Every wheel end's sqrt(Fx_w^2 + Fy_w^2) / D_w (n, 2): the machine's force split equally,
+    the brake force in proportion to max(h_w(level) + x / 2, 0) (the kernel's split at the
+    margin's level); an axle without wheel data gets its axle utilisation on both sides."""
+    out = np.zeros((p.n_axles, 2))
+    sides = ((p.wheel_peak_left_n, p.wheel_fy_left_n), (p.wheel_peak_right_n, p.wheel_fy_right_n))
+    c = np.stack([np.maximum(wheel_rows(d, fy, level) + 0.5 * x, 0.0) for d, fy in sides], 1)
+    tot = c.sum(1)
+    share = np.where(tot > 0, c[:, 0] / np.where(tot > 0, tot, 1.0), 0.5)
+    yw = np.stack([y * share, y - y * share], 1)
+    for k, (d, fy) in enumerate(sides):
+        fx = 0.5 * x + yw[:, k]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[:, k] = np.where(d > 0, np.hypot(fx, fy) / np.where(d > 0, d, 1.0), 0.0)
+    ax = axle_utilisation(p, x + y)
+    out[~has_wheels(p)] = ax[~has_wheels(p), None]
+    return out
+
+
+def slack(p):
+    """Utilisation tolerance per wheel (n, 2): relative 1e-8, plus the delivery tolerance
+    (1e-9 of the request, REL_TOL) over the wheel's peak force - on a wheel with a tiny peak the
+    reference bisection's force rounding is a visible utilisation."""
+    f = 2e-9 * max(abs(p.force_request_n), 1.0)
+    d = np.stack([p.wheel_peak_left_n, p.wheel_peak_right_n], 1)
+    with np.errstate(divide="ignore"):
+        return np.where(d > 0, f / np.where(d > 0, d, 1.0), 0.0)[:, :] + 1e-10
+
+
+def rows_at(p, u, caps):
+    """The problem at level u (independent): wheel axles row min(h_l(u) + h_r(u), h) and machine
+    box 2 min(h_l(u), h_r(u)); other axles the axle margin row; all capped at ``caps``."""
+    w = has_wheels(p)
+    hl = wheel_rows(p.wheel_peak_left_n, p.wheel_fy_left_n, u)
+    hr = wheel_rows(p.wheel_peak_right_n, p.wheel_fy_right_n, u)
+    g2 = p.friction_limit_n**2 + p.axle_fy_n**2
+    h_axle = np.sqrt(np.maximum(u * u * g2 - p.axle_fy_n**2, 0.0))
+    h = np.minimum(np.where(w, hl + hr, h_axle), p.friction_limit_n)
+    box = np.where(w, 2 * np.minimum(hl, hr), np.inf)
+    return dataclasses.replace(
+        p,
+        friction_limit_n=np.minimum(h, caps),
+        em_force_max_n=np.minimum(p.em_force_max_n, box),
+        em_force_min_n=np.maximum(p.em_force_min_n, -box),
+    )
+
+
+def floor(p):
+    """No allocation is below max_w Fy_w / D_w (wheel axles) or Fy / G (other axles)."""
+    w = has_wheels(p)
+    u = axle_utilisation(p, np.zeros(p.n_axles))[~w].tolist()
+    for d, fy in (
+        (p.wheel_peak_left_n, p.wheel_fy_left_n),
+        (p.wheel_peak_right_n, p.wheel_fy_right_n),
+    ):
+        u += (fy[w & (d > 0)] / d[w & (d > 0)]).tolist()
+    return max(u, default=0.0)
+
+
+def reference_minmax(p, caps):
+    """u* over wheels by bisection on the deliverable range at level u (inf: undeliverable)."""
+    f = p.force_request_n
+    tol = 1e-9 * max(abs(f), 1)
+    lo, hi = deliverable_range(rows_at(p, 1.0, caps))
+    if not (lo - tol <= f <= hi + tol):
+        return np.inf
+    rounding = 1e-12 * max(abs(f), 1)
+    u0 = floor(p)
+    a, b = 0.0, 1.0
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        lo, hi = deliverable_range(rows_at(p, m, caps))
+        if m >= u0 and lo - rounding <= f <= hi + rounding:
+            b = m
+        else:
+            a = m
+        if b - a < 1e-13:
+            break
+    return b
+
+
+@pytest.mark.slow
+@settings(max_examples=5_000, **SETTINGS)
+@given(wheel_cases())
+def test_every_wheel_within_the_margin_whenever_it_can(case):
+    p, _topo, u_max = case
+    assume(floor(p) <= 1.0)
+    caps = margin_caps(p, u_max)
+    u_star = reference_minmax(p, caps)
+    for s in ("plm-margin", "ilplm-margin"):
+        r = allocate(p, s, u_max=u_max, cruise_axles=None)
+        check_feasible(p, r)
+        if not np.isfinite(u_star):
+            continue
+        assert r.status == "optimal", s
+        if u_star <= u_max * (1 - 1e-9):
+            u = wheel_utilisation(p, r.em_force_n, r.brake_force_n, u_max)
+            assert np.all(u <= u_max * (1 + 1e-9) + 1e-12), (s, u, u_max, u_star)
+        else:
+            level = max(u_max, u_star)
+            u = wheel_utilisation(p, r.em_force_n, r.brake_force_n, level)
+            assert np.all(u <= level * (1 + 1e-8) + slack(p)), (s, u, u_max, u_star)
+        assert np.all(np.abs(r.axle_force_n) <= caps * (1 + 1e-9) + 1e-6), (s, caps)
+    # within the limit plm-margin is the loss optimum of the problem at u_max's rows (daqp)
+    if np.isfinite(u_star) and u_star <= u_max * (1 - 1e-9) and u_max < 1.0:
+        r = allocate(p, "plm-margin", u_max=u_max)
+        q = rows_at(p, u_max, caps)
+        x, y, flag = daqp_plm(q, p.force_request_n)
+        if flag >= 1:
+            j_ref = objective(q, x, y) + float(q.brake_loss_a_w_per_n2 @ y**2)
+            assert r.objective_w <= j_ref + 1e-7 * max(abs(j_ref), 1.0) + DAQP_ABS_W
+
+
+@pytest.mark.slow
+@settings(max_examples=800, **SETTINGS)
+@given(wheel_cases())
+def test_infeasible_branch_is_the_minmax_over_wheels(case):
+    daqp = pytest.importorskip("daqp")
+    del daqp
+    p, _topo, _ = case
+    assume(floor(p) <= 1.0)
+    caps = margin_caps(p, 0.5)
+    u_star = reference_minmax(p, caps)
+    assume(np.isfinite(u_star) and u_star > 0.05)
+    u_max = 0.5 * u_star
+    r = allocate(p, "plm-margin", u_max=u_max)
+    assert r.status == "optimal"
+    u = wheel_utilisation(p, r.em_force_n, r.brake_force_n, u_star)
+    # the largest wheel utilisation is the independent min-max level (no split does better:
+    # below u* the request is outside the deliverable range of every split's rows)
+    assert np.all(u <= u_star * (1 + 1e-8) + slack(p)), (u, u_star)
+    assert u.max() >= u_star * (1 - 1e-6) - 1e-9 or u_star <= floor(p) * (1 + 1e-9)
+    # daqp: at u* the request is feasible and the loss is its optimum; just below, infeasible
+    q = rows_at(p, u_star, caps)
+    x, y, flag = daqp_plm(q, p.force_request_n)
+    assert flag >= 1
+    j_ref = objective(q, x, y) + float(q.brake_loss_a_w_per_n2 @ y**2)
+    assert r.objective_w <= j_ref + 1e-6 * max(abs(j_ref), 1.0) + DAQP_ABS_W
+    if u_star > floor(p) * (1 + 1e-6):
+        lo, hi = deliverable_range(rows_at(p, u_star * (1 - 1e-6), caps))
+        assert not (lo <= p.force_request_n <= hi)
+    ri = allocate(p, "ilplm-margin", u_max=u_max)
+    ui = wheel_utilisation(p, ri.em_force_n, ri.brake_force_n, u_star)
+    assert np.all(ui <= u_star * (1 + 1e-8) + slack(p)), (ui, u_star)
+
+
+def test_worked_example_wheel_margin():
+    # docs/allocation.md, worked example 4: a 4x4 whose front-right wheel carries a large
+    # lateral force (Fy / D = 0.5): the per-wheel margin at u_max 0.4 is out of reach
+    d = np.array([30e3, 40e3])
+    fyl, fyr = np.array([5e3, 2e3]), np.array([15e3, 1e3])
+    hl, hr = wheel_rows(d, fyl, 1.0), wheel_rows(d, fyr, 1.0)
+    box = 2 * np.minimum(hl, hr)
+    from axlewise.control.allocation import AllocationProblem
+
+    p = AllocationProblem(
+        em_force_min_n=np.maximum([-20e3, -20e3], -box),
+        em_force_max_n=np.minimum([20e3, 20e3], box),
+        em_loss_a_w_per_n2=[1e-4, 1e-4],
+        em_loss_b_w_per_n=[0.05, 0.05],
+        em_loss_c_w=[300, 300],
+        em_loss_off_w=[0, 0],
+        brake_force_min_n=[-50e3, -50e3],
+        brake_loss_a_w_per_n2=[1e-5, 1e-5],
+        axle_speed_mps=[15, 15],
+        friction_limit_n=hl + hr,
+        force_request_n=30e3,
+        axle_fy_n=fyl + fyr,
+        wheel_peak_left_n=d,
+        wheel_peak_right_n=d,
+        wheel_fy_left_n=fyl,
+        wheel_fy_right_n=fyr,
+    )
+    r = allocate(p, "plm-margin", u_max=0.6)  # plm's equal split is within 0.6 on every wheel
+    assert r.em_force_n == pytest.approx([15e3, 15e3], rel=1e-12)
+    r = allocate(p, "plm-margin", u_max=0.4)
+    # axle 2's machine at its 20 kN, axle 1 carries 10 kN: 5 kN per wheel, the right wheel at
+    # sqrt(5^2 + 15^2) / 30 = 0.527 (the min-max level, above the floor 15 / 30 = 0.5)
+    assert r.em_force_n == pytest.approx([10e3, 20e3], rel=1e-9)
+    u = wheel_utilisation(p, r.em_force_n, r.brake_force_n, 0.527)
+    assert u.max() == pytest.approx(np.hypot(5e3, 15e3) / 30e3, rel=1e-9)
