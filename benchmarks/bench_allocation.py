@@ -65,7 +65,8 @@ def random_problems(topo: str, m: int, rng: np.random.Generator, creep: bool = F
         off = np.where(has, c * rng.choice([0.0, 0.8], n), 0.0)
         bmin = -np.full(n, 95e3)
         k_creep = 0.5 * v / rng.uniform(3e5, 1.5e6, n) if creep else np.zeros(n)
-        packed[k] = np.stack(
+        # the first 13 fields (the per-wheel data appended after them stay 0: the axle rows)
+        packed[k, :13] = np.stack(
             [fmin, fmax, a, b, c, off, bmin, np.full(n, 1e-5), np.full(n, v), h, fz, fy, k_creep]
         )
         lo = np.maximum(fmin + bmin, -h).sum()
