@@ -189,6 +189,26 @@ def test_every_wheel_within_the_margin_whenever_it_can(case):
 
 
 @pytest.mark.slow
+@settings(max_examples=5_000, **SETTINGS)
+@given(wheel_cases(), st.floats(1e-6, 1.0))
+def test_every_wheel_within_u_max_on_feasible_problems(case, t):
+    # u_max drawn inside the feasible range [u*, 1): every example is a feasible one
+    p, _topo, _ = case
+    caps = margin_caps(p, 0.5)  # the same for every u_max < 1
+    u_star = reference_minmax(p, caps)
+    assume(np.isfinite(u_star) and u_star < 0.999)
+    u_max = u_star + t * (0.999 - u_star)
+    assume(u_max >= u_star * (1 + 1e-6) + 1e-9)
+    for s in ("plm-margin", "ilplm-margin"):
+        r = allocate(p, s, u_max=u_max, cruise_axles=None)
+        check_feasible(p, r)
+        assert r.status == "optimal", s
+        u = wheel_utilisation(p, r.em_force_n, r.brake_force_n, u_max)
+        assert np.all(u <= u_max * (1 + 1e-9) + 1e-12), (s, u, u_max, u_star)
+        assert np.all(np.abs(r.axle_force_n) <= caps * (1 + 1e-9) + 1e-6), (s, caps)
+
+
+@pytest.mark.slow
 @settings(max_examples=800, **SETTINGS)
 @given(wheel_cases())
 def test_infeasible_branch_is_the_minmax_over_wheels(case):
