@@ -29,7 +29,7 @@ from axlewise.control.allocation import (
     new_state,
 )
 from axlewise.control.allocation.fast import Allocator
-from axlewise.control.allocation.problem import ProblemArrays
+from axlewise.control.allocation.problem import PACKED_FIELDS, new_problem_arrays
 
 TOPOLOGIES = {  # per axle: (machine, static share)
     "4x4": [(True, 0.42), (True, 0.58)],
@@ -46,7 +46,7 @@ def random_problems(topo: str, m: int, rng: np.random.Generator, creep: bool = F
     creep loss k = v / 4 (2 / K), K of 0.3-1.5 MN per wheel end, as ``sim.allocation_creep``)."""
     axles = {**TOPOLOGIES, **THREE_MACHINES}[topo]
     n = len(axles)
-    packed = np.zeros((m, len(ProblemArrays._fields), n))
+    packed = np.zeros((m, len(PACKED_FIELDS), n))
     req = np.zeros(m)
     share = np.array([s for _, s in axles])
     for k in range(m):
@@ -147,7 +147,7 @@ def compiled_times(per: int = 2000, seed: int = 1, repeat: int = 7) -> dict[str,
         packed, req = random_problems(topo, per, rng)
         n = packed.shape[2]
         for name in AB_STRATEGIES:
-            prob = ProblemArrays(*[np.zeros(n) for _ in ProblemArrays._fields])
+            prob = new_problem_arrays(n)
             out = new_output(n)
             fn = STRATEGIES[name]
             _loop(fn, prob, packed[:2], req[:2], params, new_state(), out)
@@ -255,7 +255,7 @@ def main() -> None:
     t_null = 0.0
     for _topo, (packed, req) in groups.items():
         n = packed.shape[2]
-        prob = ProblemArrays(*[np.zeros(n) for _ in ProblemArrays._fields])
+        prob = new_problem_arrays(n)
         out = new_output(n)
         _loop(_null, prob, packed[:2], req[:2], params, new_state(), out)
         t_null += _time(_loop, _null, prob, packed, req, params, new_state(), out)
@@ -270,7 +270,7 @@ def main() -> None:
         t_p = 0.0
         for _topo, (packed, req) in groups.items():
             n = packed.shape[2]
-            prob = ProblemArrays(*[np.zeros(n) for _ in ProblemArrays._fields])
+            prob = new_problem_arrays(n)
             out = new_output(n)
             _loop(fn, prob, packed[:2], req[:2], params, new_state(), out)
             t_c += _time(_loop, fn, prob, packed, req, params, new_state(), out)
@@ -320,7 +320,7 @@ def main() -> None:
         n = packed.shape[2]
         line = []
         for name in ("plm", "ilplm-exact", *safe):
-            prob = ProblemArrays(*[np.zeros(n) for _ in ProblemArrays._fields])
+            prob = new_problem_arrays(n)
             out = new_output(n)
             fn = STRATEGIES[name]
             _loop(fn, prob, packed[:2], req[:2], params, new_state(), out)

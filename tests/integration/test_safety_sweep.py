@@ -92,3 +92,23 @@ def test_u_max_one_is_plm_in_closed_loop():
     sa, sb = aw.metrics.summary(a), aw.metrics.summary(b)
     assert sb["normalised_energy"] == pytest.approx(sa["normalised_energy"], rel=1e-12)
     assert sb["index_study_p20"] == pytest.approx(sa["index_study_p20"], rel=1e-12)
+
+
+@pytest.mark.slow
+def test_margin_per_wheel_is_one_option_away():
+    # sim.margin_per_wheel: u_max on every wheel end, not only on each axle (tighter, so it costs
+    # energy; measured 6x4 r180 mu 0.4 u_max 0.3: 21.660 -> 21.681 kWh); off: the axle rows
+    ov = {"strategy.u_max": 0.3}
+    off = aw.metrics.summary(aw.simulate("rigid-6x4", "r180", "plm-margin", mu=0.4, overrides=ov))
+    on = aw.metrics.summary(
+        aw.simulate(
+            "rigid-6x4",
+            "r180",
+            "plm-margin",
+            mu=0.4,
+            overrides={**ov, "sim.margin_per_wheel": True},
+        )
+    )
+    assert on["stop_reason"] == off["stop_reason"] == "distance"
+    assert on["energy_battery_kwh"] > off["energy_battery_kwh"]
+    assert abs(on["closure_error"]) < 1e-4

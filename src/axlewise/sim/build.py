@@ -82,6 +82,7 @@ class ControlParams(NamedTuple):
     # grip: friction rows per wheel, wheel-slip control (ABS, traction / drag-torque control), hill hold
     grip_wheel: bool
     creep_aware: bool  # sim.allocation_creep: the tyres' creep loss in the allocation's objective
+    margin_per_wheel: bool  # sim.margin_per_wheel: the margin strategies' u_max per wheel end
     abs_on: bool
     tcs_on: bool
     slip_target_fixed: float
@@ -218,6 +219,7 @@ def build_control_params(
         rolling_radius_m=np.array([a.tyre.rolling_radius_m for a in vehicle.axles]),
         grip_wheel=sim.allocation_friction == "wheel",
         creep_aware=bool(sim.allocation_creep),
+        margin_per_wheel=bool(sim.margin_per_wheel and sim.allocation_friction == "wheel"),
         abs_on=bool(sc.abs_enabled),
         tcs_on=bool(sc.tcs_enabled),
         slip_target_fixed=float(sc.slip_target or 0.0),

@@ -99,7 +99,14 @@ from ..control.allocation.build import (
 )
 from ..control.allocation.dispatch import allocate_builtin
 from ..control.allocation.margin import COL_LEVEL, wheel_row_n
-from ..control.allocation.problem import SUM_DELIVERED_N, SUM_UNMET_N
+from ..control.allocation.problem import (
+    SUM_DELIVERED_N,
+    SUM_UNMET_N,
+    WG_FY_L,
+    WG_FY_R,
+    WG_PEAK_L,
+    WG_PEAK_R,
+)
 from ..control.driver import (
     interp_uniform,
     longitudinal_request_n,
@@ -288,14 +295,14 @@ def _controller_request(route, tables, ctrl, prob, state, loop, axle_state, fz, 
                 d_b, k_b = tyre_peak_x(mf, i, fzw / nt, mus, -1.0)
             dpk = nt * d_t
             axle_state[i, X_HW_L + side] = math.sqrt(max(dpk * dpk - fyw * fyw, 0.0))
-            if ctrl.grip_wheel:
+            if ctrl.margin_per_wheel:
                 # per-wheel grip data for the margin strategies (their wheel rows h_w(u))
                 if side == 0:
-                    prob.wheel_peak_left_n[i] = dpk
-                    prob.wheel_fy_left_n[i] = abs(fyw)
+                    prob.wheel_grip_n[WG_PEAK_L, i] = dpk
+                    prob.wheel_grip_n[WG_FY_L, i] = abs(fyw)
                 else:
-                    prob.wheel_peak_right_n[i] = dpk
-                    prob.wheel_fy_right_n[i] = abs(fyw)
+                    prob.wheel_grip_n[WG_PEAK_R, i] = dpk
+                    prob.wheel_grip_n[WG_FY_R, i] = abs(fyw)
             if ctrl.slip_target_fixed > 0.0:
                 k_t = ctrl.slip_target_fixed
                 k_b = ctrl.slip_target_fixed
@@ -394,10 +401,14 @@ def _controller_commands(status, route, tables, ctrl, prob, aout, state, loop, a
             h_l = axle_state[i, X_HW_L]
             h_r = axle_state[i, X_HW_L + 1]
             level = aout.work[i, COL_LEVEL]  # set only by the margin strategies (0: u = 1)
-            if (level > 0.0) & (level < 1.0):
+            if ctrl.margin_per_wheel & (level > 0.0) & (level < 1.0):
                 # at the wheel rows of the margin's level: every wheel stays at u_w <= level
-                h_l = wheel_row_n(prob.wheel_peak_left_n[i], prob.wheel_fy_left_n[i], level)
-                h_r = wheel_row_n(prob.wheel_peak_right_n[i], prob.wheel_fy_right_n[i], level)
+                h_l = wheel_row_n(
+                    prob.wheel_grip_n[WG_PEAK_L, i], prob.wheel_grip_n[WG_FY_L, i], level
+                )
+                h_r = wheel_row_n(
+                    prob.wheel_grip_n[WG_PEAK_R, i], prob.wheel_grip_n[WG_FY_R, i], level
+                )
             y_l, y_r = split_axle_brake(aout.em_force_n[i], y, h_l, h_r)
         else:
             y_l = 0.5 * y

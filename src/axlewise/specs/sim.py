@@ -95,6 +95,11 @@ class SimSpec(Spec):
         description="add the tyres' creep loss v Fx^2 / K_x (slip stiffness at each wheel's load, linear "
         "range) to the loss plm/ilplm/ilplm-exact minimise; false = the study's objective",
     )
+    margin_per_wheel: bool = Field(
+        default=False,
+        description="plm-margin / ilplm-margin limit every wheel end's utilisation (with "
+        "allocation_friction 'wheel'); false = each axle's (docs/allocation.md, 'Per wheel')",
+    )
     plant_dt_s: float = Field(default=0.002, gt=0, le=0.01, description="fixed plant step [s]")
     controller_rate_hz: float = Field(default=100.0, gt=0, le=2000)
     record_rate_hz: float = Field(default=10.0, gt=0, le=1000)

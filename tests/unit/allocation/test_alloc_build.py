@@ -119,8 +119,9 @@ def test_fill_problem_in_place_matches_build_problem(monkeypatch):
         fy,
         0.6,
     )
+    pa = p.to_arrays()
     for f in arrays._fields:
-        np.testing.assert_allclose(getattr(arrays, f), getattr(p, f), rtol=1e-12, err_msg=f)
+        np.testing.assert_allclose(getattr(arrays, f), getattr(pa, f), rtol=1e-12, err_msg=f)
 
 
 def test_ilplm_params_take_the_cruise_role():

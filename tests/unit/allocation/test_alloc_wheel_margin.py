@@ -189,7 +189,14 @@ def test_every_wheel_within_the_margin_whenever_it_can(case):
 
 
 @pytest.mark.slow
-@settings(max_examples=5_000, **SETTINGS)
+# most random problems have no u* below 1 (filtered by assume): the filtering is the point here
+@settings(
+    max_examples=5_000,
+    deadline=None,
+    database=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
 @given(wheel_cases(), st.floats(1e-6, 1.0))
 def test_every_wheel_within_u_max_on_feasible_problems(case, t):
     # u_max drawn inside the feasible range [u*, 1): every example is a feasible one

@@ -16,7 +16,7 @@ from axlewise.control.allocation.problem import ProblemArrays
 SETTINGS = dict(
     deadline=None, database=None, derandomize=True, suppress_health_check=list(HealthCheck)
 )
-FIELDS = [f for f in ProblemArrays._fields if f != "axle_fz_n"]
+FIELDS = [f for f in ProblemArrays._fields if f not in ("axle_fz_n", "wheel_grip_n")]
 
 
 def _with_wheel_rows(p: AllocationProblem, h_l: np.ndarray, h_r: np.ndarray) -> AllocationProblem:

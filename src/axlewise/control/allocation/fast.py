@@ -17,6 +17,7 @@ from .ilplm import ilplm, ilplm_exact, ilplm_study
 from .margin import ilplm_margin, plm_margin
 from .plm import plm
 from .problem import (
+    PACKED_FIELDS,
     SUMMARY_SIZE,
     WORK_COLS,
     Allocation,
@@ -28,7 +29,7 @@ from .problem import (
 )
 from .weighted import plm_weighted
 
-N_FIELDS = len(ProblemArrays._fields)
+N_FIELDS = len(PACKED_FIELDS)
 
 
 @njit(cache=True)
@@ -53,10 +54,7 @@ def _views(packed, buf, out_i):
         packed[10],
         packed[11],
         packed[12],
-        packed[13],
-        packed[14],
-        packed[15],
-        packed[16],
+        packed[13:17],
     )
     out = AllocationArrays(
         out_f[0],
@@ -141,9 +139,9 @@ PACKED = {
 
 
 def pack(problem: AllocationProblem) -> np.ndarray:
-    """The ``(17, n)`` packed array of a problem (rows in ``ProblemArrays._fields`` order)."""
+    """The ``(17, n)`` packed array of a problem (rows in ``PACKED_FIELDS`` order)."""
     return np.ascontiguousarray(
-        np.stack([np.asarray(getattr(problem, f), dtype=np.float64) for f in ProblemArrays._fields])
+        np.stack([np.asarray(getattr(problem, f), dtype=np.float64) for f in PACKED_FIELDS])
     )
 
 

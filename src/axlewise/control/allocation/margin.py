@@ -49,7 +49,7 @@ from .creep import solve_loss
 from .evaluate import has_machine
 from .ilplm import ilplm_exact
 from .plm import plm
-from .problem import PARAM_U_MAX
+from .problem import PARAM_U_MAX, WG_FY_L, WG_FY_R, WG_PEAK_L, WG_PEAK_R
 
 #: work column holding each axle's original friction row while the margin rows are in place
 COL_SAVED_H = 18
@@ -76,16 +76,16 @@ def wheel_row_n(peak_n, fy_n, u):
 @njit(cache=True, inline="always")
 def has_wheels(prob, i):
     """True if axle ``i`` carries per-wheel grip data (D_left + D_right > 0)."""
-    return prob.wheel_peak_left_n[i] + prob.wheel_peak_right_n[i] > 0.0
+    return prob.wheel_grip_n[WG_PEAK_L, i] + prob.wheel_grip_n[WG_PEAK_R, i] > 0.0
 
 
 @njit(cache=True, inline="always")
 def _wheel_rows(prob, i, u):
     """h_l(u), h_r(u) [N] and their derivatives in u [N] (0 where h_w(u) = 0)."""
-    dl = prob.wheel_peak_left_n[i]
-    dr = prob.wheel_peak_right_n[i]
-    hl = wheel_row_n(dl, prob.wheel_fy_left_n[i], u)
-    hr = wheel_row_n(dr, prob.wheel_fy_right_n[i], u)
+    dl = prob.wheel_grip_n[WG_PEAK_L, i]
+    dr = prob.wheel_grip_n[WG_PEAK_R, i]
+    hl = wheel_row_n(dl, prob.wheel_grip_n[WG_FY_L, i], u)
+    hr = wheel_row_n(dr, prob.wheel_grip_n[WG_FY_R, i], u)
     sl = u * dl * dl / hl if hl > 0.0 else 0.0
     sr = u * dr * dr / hr if hr > 0.0 else 0.0
     return hl, hr, sl, sr
@@ -212,12 +212,12 @@ def lateral_floor(prob):
     for i in range(prob.em_force_min_n.shape[0]):
         if has_wheels(prob, i):
             # per wheel: u_w >= Fy_w / D_w (an unloaded wheel end, D_w = 0, counts as 0)
-            dl = prob.wheel_peak_left_n[i]
-            dr = prob.wheel_peak_right_n[i]
+            dl = prob.wheel_grip_n[WG_PEAK_L, i]
+            dr = prob.wheel_grip_n[WG_PEAK_R, i]
             if dl > 0.0:
-                u0 = max(u0, prob.wheel_fy_left_n[i] / dl)
+                u0 = max(u0, prob.wheel_grip_n[WG_FY_L, i] / dl)
             if dr > 0.0:
-                u0 = max(u0, prob.wheel_fy_right_n[i] / dr)
+                u0 = max(u0, prob.wheel_grip_n[WG_FY_R, i] / dr)
             continue
         g2 = _grip2(prob, i)
         if g2 > 0.0:

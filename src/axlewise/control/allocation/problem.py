@@ -106,14 +106,17 @@ class ProblemArrays(NamedTuple):
     # per-wheel grip (sim.allocation_friction = "wheel"): peak force D_w at the wheel end's load
     # and its lateral force |Fy_w| [N]; an axle with D_left + D_right = 0 has no per-wheel data
     # (the margin strategies then use the axle's row, docs/allocation.md "Safety-aware strategies")
-    wheel_peak_left_n: np.ndarray
-    wheel_peak_right_n: np.ndarray
-    wheel_fy_left_n: np.ndarray
-    wheel_fy_right_n: np.ndarray
+    # one [4, n] array (rows WG_*), not four: every array of the tuple costs each non-inlined
+    # call its reference counts (four separate fields made every compiled call ~2x slower)
+    wheel_grip_n: np.ndarray
 
 
-#: ProblemArrays fields that are per-wheel data (optional in AllocationProblem, default 0)
+#: rows of ``ProblemArrays.wheel_grip_n``: peak force left/right, |lateral force| left/right [N]
+WG_PEAK_L, WG_PEAK_R, WG_FY_L, WG_FY_R = range(4)
+#: AllocationProblem's per-wheel fields (optional, default 0), in the order of the WG_* rows
 WHEEL_FIELDS = ("wheel_peak_left_n", "wheel_peak_right_n", "wheel_fy_left_n", "wheel_fy_right_n")
+#: the rows of a packed problem (fast.py): the per-axle fields, then the WHEEL_FIELDS
+PACKED_FIELDS = (*ProblemArrays._fields[:-1], *WHEEL_FIELDS)
 
 
 class AllocationArrays(NamedTuple):
@@ -141,7 +144,9 @@ WORK_COLS = (
 
 def new_problem_arrays(n_axles: int) -> ProblemArrays:
     """Zeroed :class:`ProblemArrays` for ``n_axles`` axles (to be filled in place)."""
-    return ProblemArrays(*[np.zeros(n_axles) for _ in ProblemArrays._fields])
+    return ProblemArrays(
+        *[np.zeros(n_axles) for _ in ProblemArrays._fields[:-1]], np.zeros((4, n_axles))
+    )
 
 
 def new_output(n_axles: int) -> AllocationArrays:
@@ -465,7 +470,8 @@ class AllocationProblem:
     def to_arrays(self) -> ProblemArrays:
         """The compiled form (fresh writable copies)."""
         return ProblemArrays(
-            *[np.array(getattr(self, f), dtype=np.float64) for f in ProblemArrays._fields]
+            *[np.array(getattr(self, f), dtype=np.float64) for f in ProblemArrays._fields[:-1]],
+            np.array(np.stack([getattr(self, f) for f in WHEEL_FIELDS]), dtype=np.float64),
         )
 
     def with_request(self, force_request_n: float) -> AllocationProblem:
