@@ -23,7 +23,7 @@ from __future__ import annotations
 from numba import njit
 
 from .qp import prepare, solve_prepared
-from .weighted import _INF, _NPTS, _P0, _build_path, _eval, _lt, _total
+from .weighted import _build_path, solve_paths
 
 
 @njit(cache=True)
@@ -33,56 +33,6 @@ def has_creep(prob):
         if prob.creep_w_per_n2[i] > 0.0:
             return True
     return False
-
-
-@njit(cache=True)
-def solve_paths(work, n, request_n, x_out, y_out):
-    """Solve on the mapped per-axle paths built by :func:`~.weighted._build_path`.
-
-    Returns the delivered total force [N]; a request outside the deliverable range gives the
-    allocation at the nearest end of the range (as :func:`~.qp.solve_prepared`).
-    """
-    smin = _total(work, n, -_INF, -1)
-    smax = _total(work, n, _INF, 1)
-    if (request_n <= smin) | (request_n >= smax):
-        lam = -_INF if request_n <= smin else _INF
-        side = -1 if request_n <= smin else 1
-        s = 0.0
-        for i in range(n):
-            x, y = _eval(work, i, lam, side)
-            x_out[i] = x
-            y_out[i] = y
-            s += x + y
-        return s
-    lo_lam = -_INF
-    lo_side = -1
-    lo_s = smin
-    hi_lam = _INF
-    hi_side = 1
-    hi_s = smax
-    for j in range(n):
-        m = int(work[j, _NPTS])
-        for k in range(m):
-            lam = work[j, _P0 + k]
-            for si in range(2):
-                side = -1 + 2 * si
-                if _lt(lo_lam, lo_side, lam, side) & _lt(lam, side, hi_lam, hi_side):
-                    s = _total(work, n, lam, side)
-                    if s <= request_n:
-                        lo_lam, lo_side, lo_s = lam, side, s
-                    else:
-                        hi_lam, hi_side, hi_s = lam, side, s
-    t = 0.0 if lo_s >= request_n else (request_n - lo_s) / (hi_s - lo_s)
-    total = 0.0
-    for i in range(n):
-        xl, yl = _eval(work, i, lo_lam, lo_side)
-        xh, yh = _eval(work, i, hi_lam, hi_side)
-        x = xl + t * (xh - xl)
-        y = yl + t * (yh - yl)
-        x_out[i] = x
-        y_out[i] = y
-        total += x + y
-    return total
 
 
 @njit(cache=True)

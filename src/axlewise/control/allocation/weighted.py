@@ -145,17 +145,12 @@ def _total(work, n, lam, side):
 
 
 @njit(cache=True)
-def solve_weighted(prob, request_n, weight, work, x_out, y_out):
-    """Exact optimum of the weighted problem (all actuators); returns the delivered sum [N]."""
-    n = prob.em_force_min_n.shape[0]
-    everything = (1 << n) - 1
-    prepare(prob, everything, everything, work)
-    for i in range(n):
-        h = prob.friction_limit_n[i]
-        fy = prob.axle_fy_n[i]
-        g2 = h * h + fy * fy
-        q = weight * REFERENCE_POWER_W / g2 if g2 > 0.0 else 0.0
-        _build_path(work, i, q + prob.creep_w_per_n2[i])  # + the tyres' creep loss (creep.py)
+def solve_paths(work, n, request_n, x_out, y_out):
+    """Solve on the mapped per-axle paths built by :func:`_build_path`.
+
+    Returns the delivered total force [N]; a request outside the deliverable range gives the
+    allocation at the nearest end of the range (as :func:`~.qp.solve_prepared`).
+    """
     smin = _total(work, n, -_INF, -1)
     smax = _total(work, n, _INF, 1)
     if (request_n <= smin) | (request_n >= smax):
@@ -197,6 +192,21 @@ def solve_weighted(prob, request_n, weight, work, x_out, y_out):
         y_out[i] = y
         total += x + y
     return total
+
+
+@njit(cache=True)
+def solve_weighted(prob, request_n, weight, work, x_out, y_out):
+    """Exact optimum of the weighted problem (all actuators); returns the delivered sum [N]."""
+    n = prob.em_force_min_n.shape[0]
+    everything = (1 << n) - 1
+    prepare(prob, everything, everything, work)
+    for i in range(n):
+        h = prob.friction_limit_n[i]
+        fy = prob.axle_fy_n[i]
+        g2 = h * h + fy * fy
+        q = weight * REFERENCE_POWER_W / g2 if g2 > 0.0 else 0.0
+        _build_path(work, i, q + prob.creep_w_per_n2[i])  # + the tyres' creep loss (creep.py)
+    return solve_paths(work, n, request_n, x_out, y_out)
 
 
 @njit(cache=True)
