@@ -127,6 +127,14 @@ def test_weighted_is_the_optimum_of_its_objective(case, w):
     r = allocate(p, "plm-weighted", w=w)
     n = p.n_axles
     g2 = p.friction_limit_n**2 + p.axle_fy_n**2
+    # rows: the tyre's, and in braking (w > 0) an unpowered axle's cap at plm's force (S2a)
+    h = p.friction_limit_n.copy()
+    unpowered = (
+        (p.em_force_max_n <= p.em_force_min_n) & (p.em_loss_c_w == 0) & (p.em_loss_off_w == 0)
+    )
+    if f < 0 and w > 0 and np.any(unpowered & (p.brake_force_min_n < 0)):
+        plm = allocate(p, "plm")
+        h = np.where(unpowered, np.minimum(h, np.abs(plm.axle_force_n)), h)
     q = np.where(g2 > 0, w * 10e3 / np.where(g2 > 0, g2, 1.0), 0.0)
 
     def j(x, y):
@@ -146,12 +154,12 @@ def test_weighted_is_the_optimum_of_its_objective(case, w):
     for i in range(n):
         A[i, i] = A[i, n + i] = 1.0
     A[n, :] = 1.0
-    bu = np.r_[p.em_force_max_n, np.zeros(n), p.friction_limit_n, f] / s
-    bl = np.r_[p.em_force_min_n, p.brake_force_min_n, -p.friction_limit_n, f] / s
+    bu = np.r_[p.em_force_max_n, np.zeros(n), h, f] / s
+    bl = np.r_[p.em_force_min_n, p.brake_force_min_n, -h, f] / s
     sense = np.zeros(3 * n + 1, dtype=np.int32)
     sense[-1] = 5
     sense[: 2 * n][bu[: 2 * n] <= bl[: 2 * n]] = 5
-    sense[2 * n : 3 * n][p.friction_limit_n <= 0] = 5
+    sense[2 * n : 3 * n][h <= 0] = 5
     z, _, flag, _ = daqp.solve(H, fvec, A, bu, bl, sense)
     assume(flag >= 1)
     x, y = z[:n] * s, z[n:] * s
@@ -476,6 +484,17 @@ def test_unpowered_axle_keeps_plm_braking():
         uu = utilisation(p, r.axle_force_n)
         assert uu[1] == pytest.approx(hi, rel=1e-9) and uu[2] == pytest.approx(hi, rel=1e-9)
         assert r.axle_force_n.sum() == pytest.approx(-40e3, rel=1e-12)
+    # plm-weighted keeps the front at plm's 0 N at any weight (without the cap, min sum u^2 would
+    # give it s_1 = F G_1^2 / sum G^2, -9.6 kN here) and tends to the tandem's closed form: with
+    # the front fixed, min sum (s_i^2 + Fy_i^2) / G_i^2 over s_2 + s_3 = F gives s_i ~ G_i^2
+    closed = -40e3 * g[1:] ** 2 / np.sum(g[1:] ** 2)
+    gaps = []
+    for w in (1.0, 10.0, 100.0, 1e4):
+        r = allocate(p, "plm-weighted", w=w)
+        assert r.axle_force_n[0] == 0.0, w
+        assert r.axle_force_n.sum() == pytest.approx(-40e3, rel=1e-12)
+        gaps.append(float(np.max(np.abs(r.axle_force_n[1:] - closed))))
+    assert gaps == sorted(gaps, reverse=True) and gaps[-1] < 1e-3 * 40e3
     # a limit plm meets: plm itself
     r = allocate(p, "plm-margin", u_max=0.8)
     np.testing.assert_array_equal(r.axle_force_n, plm.axle_force_n)

@@ -163,12 +163,21 @@ def test_builtin_pareto_experiment():
     from axlewise.experiments.definition import load_experiment
 
     e = load_experiment("pareto")
-    assert len(e) == 208
+    assert len(e) == 336
     sweep = [r for r in e.runs if r.strategy == "plm-margin"]
     assert len({r.overrides["strategy.u_max"] for r in sweep}) >= 8
+    weighted = [r for r in e.runs if r.strategy == "plm-weighted"]
+    assert len({r.overrides["strategy.w"] for r in weighted}) >= 8
     assert {r.route for r in e.runs} == {"e20", "r1758", "r180", "mountain"}
-    assert {r.strategy for r in e.runs} == {"plm-margin", "efu", "plm", "ilplm", "ilplm-exact"}
-    assert len({r.key for r in e.runs}) == 208
+    assert {r.strategy for r in e.runs} == {
+        "plm-margin",
+        "plm-weighted",
+        "efu",
+        "plm",
+        "ilplm",
+        "ilplm-exact",
+    }
+    assert len({r.key for r in e.runs}) == 336
 
 
 def test_pareto_figure_draws(tmp_path):

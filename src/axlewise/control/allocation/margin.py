@@ -50,11 +50,11 @@ from .evaluate import has_machine
 from .ilplm import ilplm_exact
 from .plm import plm
 from .problem import PARAM_U_MAX, WG_FY_L, WG_FY_R, WG_PEAK_L, WG_PEAK_R
+from .weighted import COL_CAP, COL_SAVED_H
 
-#: work column holding each axle's original friction row while the margin rows are in place
-COL_SAVED_H = 18
-#: work column holding each axle's cap row |s_i| <= cap_i (inf: none; see the module docstring)
-COL_CAP = 50
+# COL_SAVED_H (each axle's original friction row while the margin rows are in place) and
+# COL_CAP (each axle's cap row |s_i| <= cap_i, inf: none; the module docstring) are shared with
+# weighted.py, which defines them
 #: work column (every axle) where the margin strategies leave the level u they allocated at, so
 #: the kernel splits the brakes at the wheel rows of that level (0: not set, i.e. u = 1)
 COL_LEVEL = 51

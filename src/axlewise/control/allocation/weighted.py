@@ -4,6 +4,9 @@
               + w P_ref sum_i u_i^2,   u_i^2 = ((x_i + y_i)^2 + Fy_i^2) / G_i^2
 
 with the constraints of PLM (eq 4.2-4.4) and ``G_i^2 = h_i^2 + Fy_i^2`` (see :mod:`.margin`).
+In braking with ``w > 0`` an axle without a machine carries at most the force ``plm`` gives it
+(the cap row (S2a) of :mod:`.margin`): the safety term must not turn regeneration into heat on
+an unpowered (steered) axle. The cap is a row ``|s_i| <= |s_i^plm|``; ``G_i`` stays the tyre's.
 The Fy term is a constant, so the safety term adds ``q_i s_i^2`` (``q_i = w P_ref / G_i^2``) to
 each axle's cost in its total ``s_i = x_i + y_i``. ``w = 0`` is PLM.
 
@@ -20,7 +23,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .evaluate import finish
+from .evaluate import finish, has_machine
 from .problem import PARAM_WEIGHT
 from .qp import _BMIN, _HAS_HI, _HAS_LO, _KXLO, _L, _LAM_HI, _LAM_LO, _U, _axle, prepare
 
@@ -32,6 +35,11 @@ _NPTS = 19  # work column: number of path points of the axle
 _P0 = 20  # work columns _P0 .. _P0+9: lam of the points; +10: x; +20: y
 _MAXP = 10
 _INF = 1e300
+#: work column holding each axle's original friction row while a cap or margin row is in place
+#: (free in the weighted layout; :mod:`.margin` uses the same columns)
+COL_SAVED_H = 18
+#: work column holding each axle's cap row |s_i| <= cap_i (inf: none), after the path columns
+COL_CAP = 50
 
 
 @njit(cache=True, inline="always")
@@ -195,13 +203,22 @@ def solve_paths(work, n, request_n, x_out, y_out):
 
 
 @njit(cache=True)
-def solve_weighted(prob, request_n, weight, work, x_out, y_out):
-    """Exact optimum of the weighted problem (all actuators); returns the delivered sum [N]."""
+def solve_weighted(prob, request_n, weight, work, x_out, y_out, capped=False):
+    """Exact optimum of the weighted problem (all actuators); returns the delivered sum [N].
+
+    ``capped``: each axle's row is min(h_i, ``work[i, COL_CAP]``) while the utilisation term
+    keeps the tyre's h_i (the cap rows of :func:`plm_weighted`).
+    """
     n = prob.em_force_min_n.shape[0]
     everything = (1 << n) - 1
+    for i in range(n):
+        work[i, COL_SAVED_H] = prob.friction_limit_n[i]
+        if capped:
+            prob.friction_limit_n[i] = min(prob.friction_limit_n[i], work[i, COL_CAP])
     prepare(prob, everything, everything, work)
     for i in range(n):
-        h = prob.friction_limit_n[i]
+        h = work[i, COL_SAVED_H]
+        prob.friction_limit_n[i] = h
         fy = prob.axle_fy_n[i]
         g2 = h * h + fy * fy
         q = weight * REFERENCE_POWER_W / g2 if g2 > 0.0 else 0.0
@@ -209,13 +226,31 @@ def solve_weighted(prob, request_n, weight, work, x_out, y_out):
     return solve_paths(work, n, request_n, x_out, y_out)
 
 
+@njit(cache=True, inline="always")
+def _needs_caps(prob, request_n, weight):
+    """True in braking with w > 0 when an axle without a machine has a brake."""
+    need = False
+    for i in range(prob.em_force_min_n.shape[0]):
+        need |= (has_machine(prob, i) ^ True) & (prob.brake_force_min_n[i] < 0.0)
+    return need & (request_n < 0.0) & (weight > 0.0)
+
+
 @njit(cache=True)
 def plm_weighted(prob, request_n, time_s, params, state, out):
     """PLM plus ``w * REFERENCE_POWER_W * sum_i u_i^2`` (``w = params[PARAM_WEIGHT]``), all machines on.
 
+    In braking an axle without a machine carries at most the force ``plm`` gives it (cap row).
     The reported losses and objective are the physical ones (the safety term is not a loss).
     """
     n = prob.em_force_min_n.shape[0]
     everything = (1 << n) - 1
-    solve_weighted(prob, request_n, params[PARAM_WEIGHT], out.work, out.work_x, out.work_y)
+    weight = params[PARAM_WEIGHT]
+    capped = _needs_caps(prob, request_n, weight)
+    if capped:
+        solve_weighted(prob, request_n, 0.0, out.work, out.work_x, out.work_y)  # plm
+        for i in range(n):
+            out.work[i, COL_CAP] = (
+                _INF if has_machine(prob, i) else abs(out.work_x[i] + out.work_y[i])
+            )
+    solve_weighted(prob, request_n, weight, out.work, out.work_x, out.work_y, capped)
     return finish(prob, request_n, everything, out.work_x, out.work_y, out)
