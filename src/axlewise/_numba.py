@@ -56,6 +56,21 @@ def _non_atomic_inc_dec(module, op, ordering):
     return fn
 
 
+def _inlinable(define):
+    # numba marks NRT_incref/NRT_decref ``noinline`` so that its reference-count pruning pass
+    # (run after a cheap -O0 pass that inlines only ``alwaysinline`` functions) still sees them
+    # as calls; lifting the mark keeps that pass as it is and lets the full -O3 pass after it
+    # inline the counts that remain (a null test and a load/add/store) instead of calling out
+    def wrapped(module, atomic):
+        define(module, atomic)
+        for fn in module.functions:
+            if fn.name in ("NRT_incref", "NRT_decref") and "noinline" in fn.attributes:
+                fn.attributes.discard("noinline")
+
+    wrapped.__wrapped__ = define
+    return wrapped
+
+
 def configure() -> bool:
     """Switch numba to non-atomic reference counts unless disabled or too late; returns the mode."""
     global NON_ATOMIC_REFCOUNT
@@ -68,6 +83,8 @@ def configure() -> bool:
     if getattr(nrt.rtsys, "_init", True) or not hasattr(nrtdynmod, "_define_atomic_inc_dec"):
         return NON_ATOMIC_REFCOUNT  # the runtime already compiled its helpers
     nrtdynmod._define_atomic_inc_dec = _non_atomic_inc_dec
+    nrtdynmod._define_nrt_incref = _inlinable(nrtdynmod._define_nrt_incref)
+    nrtdynmod._define_nrt_decref = _inlinable(nrtdynmod._define_nrt_decref)
     NON_ATOMIC_REFCOUNT = True
     return NON_ATOMIC_REFCOUNT
 
