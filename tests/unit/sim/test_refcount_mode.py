@@ -53,3 +53,41 @@ def test_atomic_counts_on_request():
     mode, alloc, free, mi_alloc, mi_free = _run({"AXLEWISE_ATOMIC_REFCOUNT": "1"})
     assert mode is False
     assert (alloc, mi_alloc) == (free, mi_free)
+
+
+INLINE_SCRIPT = textwrap.dedent(
+    r"""
+    import re
+    import numpy as np
+    import axlewise
+    from numba import njit
+
+    @njit
+    def total(a):
+        return a[1:].sum()
+
+    assert total(np.ones(4)) == 3.0
+    ir = total.inspect_llvm(total.signatures[0])  # the optimised module (function + wrapper)
+    calls = len(re.findall(r"call [^@\n]*@NRT_(?:incref|decref)\(", ir))
+    inlined = len(re.findall(r"NRT_(?:incref|decref)\.exit", ir))
+    print(calls, inlined)
+    """
+)
+
+
+def _counts(env_extra):
+    env = {**os.environ, **env_extra}
+    out = subprocess.run(
+        [sys.executable, "-c", INLINE_SCRIPT], env=env, capture_output=True, text=True, check=True
+    )
+    calls, inlined = out.stdout.split()
+    return int(calls), int(inlined)
+
+
+def test_counts_inlined_in_non_atomic_mode():
+    # numba marks its count helpers noinline (its pruning pass needs the calls; the full
+    # optimisation runs after it); axlewise's mode lifts the mark, so the counts left are inlined
+    calls, inlined = _counts({"AXLEWISE_ATOMIC_REFCOUNT": "1"})
+    assert calls > 0 and inlined == 0
+    calls, inlined = _counts({"AXLEWISE_ATOMIC_REFCOUNT": "0"})
+    assert calls == 0 and inlined > 0
