@@ -15,6 +15,16 @@ Non-atomic reference counting
     axlewise was imported (then the counters stay atomic); :data:`NON_ATOMIC_REFCOUNT` tells
     which mode is active.
 
+Inlined reference counts (same switch)
+    numba marks its ``NRT_incref`` / ``NRT_decref`` helpers ``noinline`` so that its
+    count-pruning pass sees every count as a call; that pass runs after a cheap -O0 pass that
+    inlines only ``alwaysinline`` functions and before the full -O3 one. We drop the mark: the
+    pruning is unchanged, and the counts it leaves (in the closed loop, arrays read out of the
+    NamedTuples inside the inlined step) become a null test and a load/add/store in place
+    instead of an out-of-line call that also forces LLVM to reload what it held in registers
+    (~10 % of the loop's time went to those calls; docs/model.md §4.13). The generated code
+    changes, not what it computes: results are bit-identical.
+
 A disk cache that cannot go stale
     numba checks a cached function against its own source file only, so a change in a function
     it calls from another module leaves a stale machine-code copy in use. axlewise therefore

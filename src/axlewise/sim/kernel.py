@@ -151,7 +151,7 @@ from ..vehicle.layout import (
     in_wheel_brake,
     out_wheel,
 )
-from ..vehicle.plant import plant_step_at_angles, road_wheel_angles
+from ..vehicle.plant import plant_step
 from ..vehicle.tyres import tyre_peak_x, tyre_peak_x_asymmetric, tyre_slip_stiffness
 from ._recorder import record_row
 
@@ -636,17 +636,13 @@ def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
     loop[L_SOC] = soc
     loop[L_E_BATT_OUT] = e_out
     loop[L_E_BATT_IN] = e_in
-    if loop[L_DELTA] != inputs[IN_STEER]:
-        # the steering moves only at controller steps: its road-wheel angles (tan, atan, sin,
-        # cos per steered axle) are recomputed when it does, not at every plant step
-        inputs[IN_STEER] = loop[L_DELTA]
-        road_wheel_angles(p, inputs[IN_STEER], pout)
+    inputs[IN_STEER] = loop[L_DELTA]
     inputs[IN_CURVATURE] = interp_uniform(0.0, route.ds_m, route.curvature_1pm, state[S_S])
     inputs[IN_GRADE] = math.atan(interp_uniform(0.0, route.ds_m, route.grade, state[S_S]))
     inputs[IN_MU] = (
         ctrl.mu if route.mu.size == 0 else interp_uniform(0.0, route.ds_m, route.mu, state[S_S])
     )
-    plant_step_at_angles(state, inputs, p, dt, pout)
+    plant_step(state, inputs, p, dt, pout)
     loop[L_SLIP_ACTIVE] = 1.0 if slip_active else 0.0
     p_drive = pout[OUT_P_DRIVE]
     if p_drive > 0.0:
@@ -786,7 +782,6 @@ def run_loop(
     fy = np.zeros(n)
     speeds = np.zeros(n)
     every = ctrl.controller_every
-    road_wheel_angles(p, inputs[IN_STEER], pout)  # _step updates them when the steering moves
     while loop[L_TIME] < t_chunk_end_s - 0.5 * dt:
         if int(loop[L_STEP]) % every == 0:
             f_sat = _controller_request(
@@ -832,7 +827,6 @@ def run_loop_plugin(
     fy = np.zeros(n)
     speeds = np.zeros(n)
     every = ctrl.controller_every
-    road_wheel_angles(p, inputs[IN_STEER], pout)  # _step updates them when the steering moves
     while loop[L_TIME] < t_chunk_end_s - 0.5 * dt:
         if int(loop[L_STEP]) % every == 0:
             f_sat = _controller_request(

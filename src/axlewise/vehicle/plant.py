@@ -120,48 +120,6 @@ def axle_loads(p, ax_mps2, grade_rad, aero_force_n, out_fz):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def road_wheel_angles(p, steer, out):
-    """cos and sin of every wheel end's road-wheel angle for the steering input ``steer``.
-
-    Parameters
-    ----------
-    p : PlantParams
-    steer : float
-        Steering input (``inputs[IN_STEER]``) [rad].
-    out : ndarray
-        Plant outputs; written: the ``W_COS_DELTA`` and ``W_SIN_DELTA`` slots of every wheel.
-
-    Notes
-    -----
-    Split from :func:`plant_step` because the closed loop's steering changes only at controller
-    steps: the loop calls this when it changes and :func:`plant_step_at_angles` every plant
-    step, which saves the tan, 2 atan and 2 sin/cos pairs per steered axle of the other steps
-    (same floats in, same floats out: bit-identical).
-    """
-    nw = p.n_wheels
-    for i in range(p.n_axles):
-        # cos/sin of the left and right road-wheel angles
-        d_l = steer * p.steer_gain[i]
-        if d_l == 0.0:
-            cd_l, sd_l, cd_r, sd_r = 1.0, 0.0, 1.0, 0.0
-        elif p.ackermann != 0:
-            t = p.track_m[i]
-            lb = p.steer_base_m[i]
-            tn = math.tan(d_l)
-            d_r = math.atan(lb * tn / (lb + 0.5 * t * tn))
-            d_l = math.atan(lb * tn / (lb - 0.5 * t * tn))
-            cd_l, sd_l, cd_r, sd_r = math.cos(d_l), math.sin(d_l), math.cos(d_r), math.sin(d_r)
-        else:
-            cd_l = math.cos(d_l)
-            sd_l = math.sin(d_l)
-            cd_r, sd_r = cd_l, sd_l
-        out[OUT_WHEEL0 + W_COS_DELTA * nw + 2 * i] = cd_l
-        out[OUT_WHEEL0 + W_SIN_DELTA * nw + 2 * i] = sd_l
-        out[OUT_WHEEL0 + W_COS_DELTA * nw + 2 * i + 1] = cd_r
-        out[OUT_WHEEL0 + W_SIN_DELTA * nw + 2 * i + 1] = sd_r
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def plant_step(state, inputs, p, dt, out):
     """Advance the plant one fixed step in place.
 
@@ -178,18 +136,6 @@ def plant_step(state, inputs, p, dt, out):
     out : ndarray
         Preallocated outputs, overwritten: forces, slips and powers of this step.
     """
-    road_wheel_angles(p, inputs[IN_STEER], out)
-    plant_step_at_angles(state, inputs, p, dt, out)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def plant_step_at_angles(state, inputs, p, dt, out):
-    """:func:`plant_step` with the road-wheel angles' cos/sin already in ``out``.
-
-    ``out``'s ``W_COS_DELTA`` and ``W_SIN_DELTA`` slots must hold
-    :func:`road_wheel_angles` of ``inputs[IN_STEER]`` (the steering input itself is not read);
-    every other output is overwritten.
-    """
     n = p.n_axles
     nw = p.n_wheels
     g = p.gravity_mps2
@@ -201,6 +147,7 @@ def plant_step_at_angles(state, inputs, p, dt, out):
     phid = state[S_ROLL_RATE]
     epsi = state[S_EPSI]
     ey = state[S_EY]
+    steer = inputs[IN_STEER]
     curv = inputs[IN_CURVATURE]
     grade = inputs[IN_GRADE]
     mu = inputs[IN_MU]
@@ -248,6 +195,21 @@ def plant_step_at_angles(state, inputs, p, dt, out):
             dfz = -half
         m_susp += dfz * t - geo  # suspension moment actually carried (saturates at lift-off)
 
+        # ---- steering of axle i (cos/sin of the left and right road-wheel angles)
+        d_l = steer * p.steer_gain[i]
+        if d_l == 0.0:
+            cd_l, sd_l, cd_r, sd_r = 1.0, 0.0, 1.0, 0.0
+        elif p.ackermann != 0:
+            lb = p.steer_base_m[i]
+            tn = math.tan(d_l)
+            d_r = math.atan(lb * tn / (lb + 0.5 * t * tn))
+            d_l = math.atan(lb * tn / (lb - 0.5 * t * tn))
+            cd_l, sd_l, cd_r, sd_r = math.cos(d_l), math.sin(d_l), math.cos(d_r), math.sin(d_r)
+        else:
+            cd_l = math.cos(d_l)
+            sd_l = math.sin(d_l)
+            cd_r, sd_r = cd_l, sd_l
+
         a_i = p.axle_a_m[i]
         rr = p.rolling_radius_m[i]
         nt = p.n_tyres[i]
@@ -264,11 +226,11 @@ def plant_step_at_angles(state, inputs, p, dt, out):
             if side == 0:
                 y = 0.5 * t
                 fz = half - dfz
+                cd, sd = cd_l, sd_l
             else:
                 y = -0.5 * t
                 fz = half + dfz
-            cd = out[OUT_WHEEL0 + W_COS_DELTA * nw + w]  # road_wheel_angles
-            sd = out[OUT_WHEEL0 + W_SIN_DELTA * nw + w]
+                cd, sd = cd_r, sd_r
             # wheel-centre velocity, body frame then wheel frame
             vwx = vx_e - r_e * y
             vwy = vy_e + r_e * a_i
@@ -333,6 +295,8 @@ def plant_step_at_angles(state, inputs, p, dt, out):
             out[OUT_WHEEL0 + W_F_RR * nw + w] = f_rr
             out[OUT_WHEEL0 + W_T_BRAKE * nw + w] = tb
             out[OUT_WHEEL0 + W_T_DRIVE * nw + w] = t_drive
+            out[OUT_WHEEL0 + W_COS_DELTA * nw + w] = cd
+            out[OUT_WHEEL0 + W_SIN_DELTA * nw + w] = sd
 
     # ---- body: drag, grade (along the road tangent, at -e_psi in the body frame)
     fx_b -= f_aero
