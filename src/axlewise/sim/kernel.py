@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.core.compiler import Compiler
 
 from .._layout import (
     L_DELTA,
@@ -160,6 +161,52 @@ from ._recorder import record_row
 # of every array argument at each call (issue 10).
 _fill_problem = njit(inline="always")(getattr(fill_problem, "py_func", fill_problem))
 _allocate_builtin = njit(inline="always")(getattr(allocate_builtin, "py_func", allocate_builtin))
+
+
+class _NoAliasCompiler(Compiler):
+    """numba's pipeline with its ``noalias`` flag: array arguments marked LLVM ``noalias``.
+
+    It tells LLVM that no two arguments share memory that the call writes, so values read from
+    the parameter tuples (tyre rows, tables) stay in registers across the stores into the
+    state/output arrays and across libm calls, instead of being read again. That holds for
+    :func:`run_loop`'s only caller, :func:`axlewise.sim.run.simulate`: every array the loop
+    writes (``state``, ``inputs``, ``pout``, ``loop``, ``axle_state``, ``rec``, the problem,
+    output and strategy-state arrays) is its own allocation (``sim.build``), the parameter
+    arrays are only read (an array in two tuples, such as the tyre rows, is fine: read-only),
+    and numba gives every array argument its own reference-count record when it unboxes it.
+    A caller passing one written array twice, or a view of it, would break that promise.
+    """
+
+    def __init__(self, typingctx, targetctx, library, args, return_type, flags, locals):
+        flags = flags.copy()
+        flags.noalias = True
+        super().__init__(typingctx, targetctx, library, args, return_type, flags, locals)
+
+
+#: positions of :func:`run_loop`'s arguments that the loop writes (arrays or tuples of arrays)
+WRITTEN_ARGS = (4, 5, 8, 9, 10, 11, 12, 13, 14)
+
+
+def check_no_alias(*args) -> None:
+    """Raise ``RuntimeError`` if :func:`run_loop`'s arguments break its ``noalias`` promise.
+
+    ``args`` are the loop's arguments in order; an array that the loop writes (positions
+    :data:`WRITTEN_ARGS`, tuples of arrays taken apart) may share memory with no other array
+    argument. Costs ~1-3 ms per run (``np.may_share_memory`` over the pairs).
+    """
+    arrays = []
+    for k, a in enumerate(args):
+        for x in a if isinstance(a, tuple) else (a,):
+            if isinstance(x, np.ndarray):
+                arrays.append((k in WRITTEN_ARGS, k, x))
+    for i, (w_i, k_i, a_i) in enumerate(arrays):
+        for w_j, k_j, a_j in arrays[i + 1 :]:
+            if (w_i | w_j) and np.may_share_memory(a_i, a_j):
+                raise RuntimeError(
+                    f"run_loop arguments {k_i} and {k_j} share memory the loop writes "
+                    "(its array arguments are compiled as noalias)"
+                )
+
 
 # stop codes (names in sim.run.STOP_NAMES)
 STOP_NONE = 0
@@ -751,7 +798,7 @@ def _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec):
     return STOP_NONE
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", pipeline_class=_NoAliasCompiler)
 def run_loop(
     route,
     p,

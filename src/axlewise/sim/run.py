@@ -28,7 +28,7 @@ from ..specs.loader import (
 from ..specs.params import apply_parameter_set, apply_parameter_set_driver
 from . import columns as C
 from .build import build_kernel_inputs
-from .kernel import STOP_FLUSH, STOP_NONE, run_loop, run_loop_plugin
+from .kernel import STOP_FLUSH, STOP_NONE, check_no_alias, run_loop, run_loop_plugin
 
 STOP_NAMES = {
     1: "distance",
@@ -170,6 +170,7 @@ def simulate(
     build_s = time.perf_counter() - t_build
 
     sid = builtin_id(fn)
+    check_no_alias(*k.head, sid, *k.tail, 0.0)  # run_loop's noalias arguments
 
     def advance(t_end_s: float) -> int:
         # built-in strategies run in the cached kernel; a third-party strategy specialises the

@@ -91,3 +91,34 @@ def test_counts_inlined_in_non_atomic_mode():
     assert calls > 0 and inlined == 0
     calls, inlined = _counts({"AXLEWISE_ATOMIC_REFCOUNT": "0"})
     assert calls == 0 and inlined > 0
+
+
+def test_noalias_guard():
+    # run_loop is compiled with noalias array arguments: the builder's inputs keep that promise,
+    # and a written array passed twice (or a view of it) is refused before the loop runs
+    import numpy as np
+    import pytest
+
+    from axlewise.road import load_route
+    from axlewise.sim.build import build_kernel_inputs
+    from axlewise.sim.kernel import check_no_alias
+    from axlewise.sim.run import resolve_specs
+
+    veh, sim, drv = resolve_specs("rigid-4x4")
+    k = build_kernel_inputs(veh, load_route("circle-200m"), sim, drv)
+    args = [*k.head, 0, *k.tail, 0.0]
+    check_no_alias(*args)
+    bad = list(args)
+    bad[11] = args[10]  # pout = inputs
+    with pytest.raises(RuntimeError, match="share memory"):
+        check_no_alias(*bad)
+    bad = list(args)
+    bad[9] = k.rec[0]  # the state a view of the recorder
+    with pytest.raises(RuntimeError, match="share memory"):
+        check_no_alias(*bad)
+    bad = list(args)
+    bad[4] = k.prob._replace(em_force_max_n=k.aout.em_force_n)  # inside tuples
+    with pytest.raises(RuntimeError, match="share memory"):
+        check_no_alias(*bad)
+    # read-only arrays may be shared (the tyre rows are in two tuples)
+    assert np.shares_memory(k.plant.mf, k.ctrl.mf)
