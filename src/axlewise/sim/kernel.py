@@ -192,7 +192,7 @@ def check_no_alias(*args) -> None:
 
     ``args`` are the loop's arguments in order; an array that the loop writes (positions
     :data:`WRITTEN_ARGS`, tuples of arrays taken apart) may share memory with no other array
-    argument. Costs ~1-3 ms per run (``np.may_share_memory`` over the pairs).
+    argument. Costs ~0.4 ms per run (``np.may_share_memory`` over the pairs).
     """
     arrays = []
     for k, a in enumerate(args):
