@@ -1,15 +1,25 @@
 """Closed loop: the plm-margin sweep over its utilisation limit u_max is an energy-safety trade-off
 (issue 14): on r180 and mountain at mu 0.4, both trucks, as u_max falls (safer), the normalised
 energy (eq 6.1), the P20 of the weakest axle's lateral index and the P20 of the study's index
-(eq 5.13 / 5.26) do not fall, within the tolerances below.
+(eq 5.13 / 5.26) do not fall, within the tolerances below; with the axle's margin rows (the
+default) and with ``sim.margin_per_wheel`` (every wheel end's).
 
-One case is known not to hold and is marked as a strict xfail: the 6x4 on `mountain`, study
-index (eq 5.26 = min(I_1, I_2 + I_3), decided by the steered front axle). The front axle is never
-braked there (it has no machine and the margin's cap rows keep it at plm's force), but relieving
-the rearmost tandem axle longitudinally raises its share of the lateral force, and the yaw
-balance then loads the front axle laterally: its P80 |Fy|/(mu Fz) rises 0.535 -> 0.543 and its
-P20 index falls 0.463 -> 0.454 at u_max = 0.8, while the weakest axle's rises 0.148 -> 0.257
-(docs/allocation.md, "Closed-loop check")."""
+Two cases are known not to hold and are marked as strict xfails:
+
+* the 6x4 on `mountain`, study index (eq 5.26 = min(I_1, I_2 + I_3), decided by the steered front
+  axle), both row options. The front axle is never braked there (it has no machine and the
+  margin's cap rows keep it at plm's force), but relieving the rearmost tandem axle
+  longitudinally raises its share of the lateral force, and the yaw balance then loads the front
+  axle laterally: its P80 |Fy|/(mu Fz) rises 0.535 -> 0.543 and its P20 index falls 0.463 ->
+  0.454 at u_max = 0.8, while the weakest axle's rises 0.148 -> 0.257 (docs/allocation.md,
+  "Closed-loop check"); per wheel it falls 0.4627 -> 0.4469;
+* the 4x4 on `mountain` with ``sim.margin_per_wheel``: P20 (both indices are min(I_1, I_2))
+  0.4753 at u_max 0.6, 0.4735 at 0.4: a fall of 1.82e-3, just beyond P20_TOL. It is real, not
+  measurement: in all 12 runs of the perturbation ensemble (benchmarks/study_sweep_tolerance.py)
+  this step falls, by 1.6e-3 to 2.9e-3. Tightening the wheels' limit moves force onto the rear
+  axle, whose index falls (P20 0.5051 -> 0.4974) more than the front's rises (0.5021 -> 0.5053),
+  while the wheels' and axles' utilisation do improve (P80 of the largest wheel's 0.698 -> 0.686).
+"""
 
 from __future__ import annotations
 
@@ -20,31 +30,58 @@ import pytest
 import axlewise as aw
 
 U_MAX = (1.0, 0.6, 0.4, 0.3, 0.2, 0.15)
-CASES = [(v, r) for v in ("rigid-4x4", "rigid-6x4") for r in ("r180", "mountain")]
+ROWS = ("axle", "wheel")  # sim.margin_per_wheel false / true
+CASES = [
+    (v, r, rows) for v in ("rigid-4x4", "rigid-6x4") for r in ("r180", "mountain") for rows in ROWS
+]
 
-#: Tolerances, established on this model (docs/allocation.md "Closed-loop check"): a run is
-#: deterministic (the same inputs give bit-identical results), so they cover the measurement:
-#: the P20 is a percentile of the recorded index, and changing only the record rate (10 -> 12.5
-#: Hz, same physics) moved it by at most 3.4e-4 over the 36 runs of the four sweeps (both
-#: indices). A step of the sweep compares two runs, so its measurement error is up to twice
-#: that, 6.8e-4; P20_TOL is twice the step's error. The energy is integrated at every plant step
-#: and did not move at all with the record rate: ENERGY_REL_TOL is rounding only.
-P20_TOL = 1.5e-3
+#: Tolerances, established on this model (docs/allocation.md "Closed-loop check",
+#: benchmarks/study_sweep_tolerance.py). A run is deterministic (the same inputs give
+#: bit-identical results), so the tolerance covers what changes that do not matter physically do
+#: to the figures: every point of the eight sweeps below was re-run with the record rate 8 / 12.5
+#: / 20 Hz (instead of 10), u_max -+ 0.001 (not at u_max = 1, where 0.999 starts to bind), mu
+#: 0.4 -1e-4 / +1e-4 / +2e-4 and the route started 1 / 5 / 20 cm later. Each perturbed run
+#: against the unperturbed one at the same u_max is a pair of runs without a physical
+#: difference, the same comparison a sweep step makes: over 768 such P20 differences (both
+#: indices, 4x4 counted once) the largest is 1.63e-3 (4x4 mountain, u_max 0.6, at the knee,
+#: 8 Hz record), the next 8.7e-4, the 99th percentile 8.0e-4, the RMS 2.2e-4. P20_TOL is the
+#: largest, rounded up. The energy is integrated at every plant step (the record rate changes
+#: it by 0 exactly): ENERGY_REL_TOL is rounding only, and every sweep meets it, although mu and
+#: the start offset move the energy by up to 7.9e-4 relative.
+P20_TOL = 1.7e-3
 ENERGY_REL_TOL = 1e-9
+
+_EQ526_XFAIL = pytest.mark.xfail(
+    strict=True,
+    reason="6x4 mountain: eq 5.26 falls by 0.009 (axle rows) / 0.016 (per wheel) at the first "
+    "step (yaw balance loads the front axle laterally when the rear tandem axle is relieved; "
+    "module docstring)",
+)
+_WHEEL_4X4_XFAIL = pytest.mark.xfail(
+    strict=True,
+    reason="4x4 mountain per wheel: P20 falls 1.82e-3 from u_max 0.6 to 0.4, a real fall (every "
+    "run of the perturbation ensemble shows it; module docstring)",
+)
 
 
 @functools.cache
-def _sweep(vehicle, route):
-    rows = []
+def _sweep(vehicle, route, rows):
+    out = []
     for u in U_MAX:
-        r = aw.simulate(vehicle, route, "plm-margin", mu=0.4, overrides={"strategy.u_max": u})
+        r = aw.simulate(
+            vehicle,
+            route,
+            "plm-margin",
+            mu=0.4,
+            overrides={"strategy.u_max": u, "sim.margin_per_wheel": rows == "wheel"},
+        )
         assert r.stop_reason == "distance"
         assert r.metadata["strategy_params"]["u_max"] == u
         s = aw.metrics.summary(r)
-        rows.append((u, s["normalised_energy"], s["index_min_axle_p20"], s["index_study_p20"]))
+        out.append((u, s["normalised_energy"], s["index_min_axle_p20"], s["index_study_p20"]))
         if vehicle == "rigid-4x4":
             assert s["index_study_p20"] == s["index_min_axle_p20"]
-    return rows
+    return out
 
 
 def _non_decreasing(rows, col, tol_abs, tol_rel):
@@ -52,37 +89,43 @@ def _non_decreasing(rows, col, tol_abs, tol_rel):
         assert b[col] >= a[col] * (1 - tol_rel) - tol_abs, (a[0], a[col], b[0], b[col], rows)
 
 
+def _marked(mark, which):
+    return [pytest.param(*c, marks=mark) if c in which else c for c in CASES]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize(("vehicle", "route"), CASES)
-def test_energy_and_weakest_axle_p20_do_not_fall_as_the_margin_grows(vehicle, route):
-    rows = _sweep(vehicle, route)
-    _non_decreasing(rows, 1, 0.0, ENERGY_REL_TOL)
-    _non_decreasing(rows, 2, P20_TOL, 0.0)
+@pytest.mark.parametrize(("vehicle", "route", "rows"), CASES)
+def test_energy_does_not_fall_as_the_margin_grows(vehicle, route, rows):
+    out = _sweep(vehicle, route, rows)
+    _non_decreasing(out, 1, 0.0, ENERGY_REL_TOL)
     # and the sweep spans a trade-off: the safest setting costs energy and buys index
-    assert rows[-1][1] > rows[0][1]
-    assert rows[-1][2] >= rows[0][2]
+    assert out[-1][1] > out[0][1]
+    assert out[-1][2] >= out[0][2]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    ("vehicle", "route"),
+    ("vehicle", "route", "rows"),
+    _marked(_WHEEL_4X4_XFAIL, {("rigid-4x4", "mountain", "wheel")}),
+)
+def test_weakest_axle_p20_does_not_fall_as_the_margin_grows(vehicle, route, rows):
+    _non_decreasing(_sweep(vehicle, route, rows), 2, P20_TOL, 0.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("vehicle", "route", "rows"),
     [
-        pytest.param(
-            v,
-            r,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="6x4 mountain: eq 5.26 falls by 0.009 at u_max 0.8 (yaw balance loads the "
-                "front axle laterally when the rear tandem axle is relieved; module docstring)",
-            ),
-        )
-        if (v, r) == ("rigid-6x4", "mountain")
-        else (v, r)
-        for v, r in CASES
+        pytest.param(*c, marks=_EQ526_XFAIL)
+        if c[:2] == ("rigid-6x4", "mountain")
+        else pytest.param(*c, marks=_WHEEL_4X4_XFAIL)
+        if c == ("rigid-4x4", "mountain", "wheel")
+        else c
+        for c in CASES
     ],
 )
-def test_study_index_p20_does_not_fall_as_the_margin_grows(vehicle, route):
-    _non_decreasing(_sweep(vehicle, route), 3, P20_TOL, 0.0)
+def test_study_index_p20_does_not_fall_as_the_margin_grows(vehicle, route, rows):
+    _non_decreasing(_sweep(vehicle, route, rows), 3, P20_TOL, 0.0)
 
 
 @pytest.mark.slow
