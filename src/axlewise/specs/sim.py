@@ -97,8 +97,9 @@ class SimSpec(Spec):
     )
     margin_per_wheel: bool = Field(
         default=False,
-        description="plm-margin / ilplm-margin limit every wheel end's utilisation (with "
-        "allocation_friction 'wheel'); false = each axle's (docs/allocation.md, 'Per wheel')",
+        description="plm-margin / ilplm-margin limit every wheel end's utilisation and "
+        "plm-weighted weights it (with allocation_friction 'wheel'); false = each axle's "
+        "(docs/allocation.md, 'Per wheel')",
     )
     plant_dt_s: float = Field(default=0.002, gt=0, le=0.01, description="fixed plant step [s]")
     controller_rate_hz: float = Field(default=100.0, gt=0, le=2000)

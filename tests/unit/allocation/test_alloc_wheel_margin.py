@@ -283,3 +283,166 @@ def test_worked_example_wheel_margin():
     assert r.em_force_n == pytest.approx([10e3, 20e3], rel=1e-9)
     u = wheel_utilisation(p, r.em_force_n, r.brake_force_n, 0.527)
     assert u.max() == pytest.approx(np.hypot(5e3, 15e3) / 30e3, rel=1e-9)
+
+
+# ---------------------------------------------------------------- plm-weighted per wheel
+
+
+def wheel_weight(p, w):
+    """q_i of plm-weighted (independent): with wheel data the mean of the two wheel ends'
+    u_w^2 = ((s_i / 2)^2 + Fy_w^2) / D_w^2, i.e. w P_ref (1/D_l^2 + 1/D_r^2) / 8; else the
+    axle's w P_ref / G_i^2."""
+    with np.errstate(divide="ignore"):
+        inv = sum(
+            np.where(d > 0, 1.0 / np.where(d > 0, d, 1.0) ** 2, 0.0)
+            for d in (p.wheel_peak_left_n, p.wheel_peak_right_n)
+        )
+    g2 = p.friction_limit_n**2 + p.axle_fy_n**2
+    axle = np.where(g2 > 0, w * 10e3 / np.where(g2 > 0, g2, 1.0), 0.0)
+    return np.where(has_wheels(p), w * 10e3 * inv / 8.0, axle)
+
+
+def daqp_weighted(p, q):
+    """min loss + sum_i q_i s_i^2 under PLM's constraints by daqp; (x, y, exitflag)."""
+    import daqp
+
+    n = p.n_axles
+    s = 1e3
+    H = np.zeros((2 * n, 2 * n))
+    H[:n, :n] += np.diag(2 * p.em_loss_a_w_per_n2)
+    H[n:, n:] += np.diag(2 * p.brake_loss_a_w_per_n2)
+    for i in range(n):
+        for a in (i, n + i):
+            for b in (i, n + i):
+                H[a, b] += 2 * q[i]
+    H = H * s * s + 1e-9 * np.eye(2 * n)
+    fvec = np.r_[p.em_loss_b_w_per_n, -p.axle_speed_mps] * s
+    A = np.zeros((n + 1, 2 * n))
+    for i in range(n):
+        A[i, i] = A[i, n + i] = 1.0
+    A[n, :] = 1.0
+    f = p.force_request_n
+    bu = np.r_[p.em_force_max_n, np.zeros(n), p.friction_limit_n, f] / s
+    bl = np.r_[p.em_force_min_n, p.brake_force_min_n, -p.friction_limit_n, f] / s
+    sense = np.zeros(3 * n + 1, dtype=np.int32)
+    sense[-1] = 5
+    sense[: 2 * n][bu[: 2 * n] <= bl[: 2 * n]] = 5
+    sense[2 * n : 3 * n][p.friction_limit_n <= 0] = 5
+    z, _, flag, _ = daqp.solve(H, fvec, A, bu, bl, sense)
+    return z[:n] * s, z[n:] * s, flag
+
+
+@settings(max_examples=2_000, **SETTINGS)
+@given(wheel_cases())
+def test_weighted_per_wheel_weight_zero_is_plm(case):
+    p, _topo, _ = case
+    r = allocate(p, "plm-weighted", w=0.0)
+    ref = allocate(p, "plm")
+    check_feasible(p, r)
+    # as test_alloc_safety's (the mapped-path solver at q = 0, not plm's own walk: to rounding)
+    scale = max(
+        1.0, float(np.max(np.abs(p.friction_limit_n))), float(np.max(np.abs(p.em_force_max_n)))
+    )
+    assert np.allclose(r.em_force_n, ref.em_force_n, rtol=1e-9, atol=1e-7 * scale)
+    assert np.allclose(r.brake_force_n, ref.brake_force_n, rtol=1e-9, atol=1e-7 * scale)
+    assert r.objective_w == pytest.approx(ref.objective_w, rel=1e-9, abs=1e-6)
+    assert r.status == ref.status
+
+
+@pytest.mark.slow
+@settings(max_examples=800, **SETTINGS)
+@given(wheel_cases(), st.sampled_from([0.01, 0.1, 1.0, 10.0, 100.0]) | st.floats(0.0, 1000.0))
+def test_weighted_per_wheel_is_the_optimum_of_its_objective(case, w):
+    # the path solver against daqp on loss + sum_i q_i s_i^2 with the per-wheel q_i (independent)
+    pytest.importorskip("daqp")
+    p, _topo, _ = case
+    lo, hi = deliverable_range(p)
+    f = p.force_request_n
+    assume(lo + 1e-6 * (hi - lo) < f < hi - 1e-6 * (hi - lo))
+    r = allocate(p, "plm-weighted", w=w)
+    check_feasible(p, r)
+    q = wheel_weight(p, w)
+    x, y, flag = daqp_weighted(p, q)
+    assume(flag >= 1)
+    # daqp's tolerances are absolute (kN scaling): on rows of a few newtons its point can be
+    # outside the bounds (a positive brake force of 0.5 N seen); compare only feasible points
+    t = 1e-6 * max(1.0, float(np.max(p.friction_limit_n)))
+    assume(np.all(y <= t) and np.all(y >= p.brake_force_min_n - t))
+    assume(np.all(x <= p.em_force_max_n + t) and np.all(x >= p.em_force_min_n - t))
+    assume(np.all(np.abs(x + y) <= p.friction_limit_n + t))
+
+    def j(x, y):
+        return objective(p, x, y) + float(q @ (x + y) ** 2)
+
+    j_ref, j_ours = j(x, y), j(r.em_force_n, r.brake_force_n)
+    assert j_ours <= j_ref + 1e-6 * max(abs(j_ref), 1.0) + DAQP_ABS_W
+
+
+@st.composite
+def equal_wheel_cases(draw):
+    p, _topo, _ = draw(problems(topology=draw(st.sampled_from(TOPOS))))
+    return p, draw(st.floats(0.0, 200.0))
+
+
+@settings(max_examples=1_000, **SETTINGS)
+@given(equal_wheel_cases())
+def test_weighted_per_wheel_equals_axle_for_equal_wheels_without_fy(case):
+    # D_l = D_r = D and Fy = 0: mean u_w^2 = (s / 2)^2 / D^2 = s^2 / G^2 with G = 2 D = h
+    p, w = case
+    d = 0.5 * p.friction_limit_n
+    z = np.zeros(p.n_axles)
+    axle = dataclasses.replace(
+        p,
+        axle_fy_n=z,
+        em_force_max_n=np.minimum(p.em_force_max_n, 2 * d),
+        em_force_min_n=np.maximum(p.em_force_min_n, -2 * d),
+    )
+    wheel = dataclasses.replace(
+        axle, wheel_peak_left_n=d, wheel_peak_right_n=d, wheel_fy_left_n=z, wheel_fy_right_n=z
+    )
+    ra, rw = allocate(axle, "plm-weighted", w=w), allocate(wheel, "plm-weighted", w=w)
+    scale = max(1.0, float(np.max(np.abs(p.friction_limit_n))))
+    assert np.allclose(rw.em_force_n, ra.em_force_n, rtol=1e-9, atol=1e-7 * scale)
+    assert np.allclose(rw.brake_force_n, ra.brake_force_n, rtol=1e-9, atol=1e-7 * scale)
+    assert rw.status == ra.status
+
+
+def test_weighted_per_wheel_sees_the_unloaded_wheel():
+    # a 4x4 in a bend without lateral force data: the front axle's load moved to its right wheel
+    # (D = 10 / 50 kN), the rear's not (30 / 30 kN). Both axles have the same row h = 60 kN,
+    # so the axle weighting splits equally; the machine force is split equally between the
+    # wheels, and the per-wheel weighting sees the front-left wheel's small grip
+    from axlewise.control.allocation import AllocationProblem
+
+    dl, dr = np.array([10e3, 30e3]), np.array([50e3, 30e3])
+    box = 2 * np.minimum(dl, dr)
+    kw = dict(
+        em_force_min_n=-np.minimum(15e3, box),
+        em_force_max_n=np.minimum(15e3, box),
+        em_loss_a_w_per_n2=np.full(2, 1e-4),
+        em_loss_b_w_per_n=np.full(2, 0.05),
+        em_loss_c_w=np.full(2, 300.0),
+        em_loss_off_w=np.zeros(2),
+        brake_force_min_n=np.full(2, -1e5),
+        brake_loss_a_w_per_n2=np.full(2, 1e-7),
+        axle_speed_mps=np.full(2, 10.0),
+        friction_limit_n=dl + dr,
+        axle_fy_n=np.zeros(2),
+        force_request_n=20e3,
+    )
+    axle = AllocationProblem(**kw)
+    z = np.zeros(2)
+    wheel = AllocationProblem(
+        **kw, wheel_peak_left_n=dl, wheel_peak_right_n=dr, wheel_fy_left_n=z, wheel_fy_right_n=z
+    )
+    w = 10.0
+    ra, rw = allocate(axle, "plm-weighted", w=w), allocate(wheel, "plm-weighted", w=w)
+    # closed form (traction, no brakes, inside the bounds): 2 (a + q_i) x_i + b equal on both
+    # axles and x_1 + x_2 = F, so x_1 = F k_1 / (k_1 + k_2) with k_i = 1 / (a + q_i);
+    # q = w P_ref / h^2 = 2.78e-5 on both axles (axle), w P_ref (1/D_l^2 + 1/D_r^2) / 8 =
+    # 1.30e-4 (front) and 2.78e-5 (rear) W/N^2 per wheel: x_1 = 10.0 kN and 7.14 kN
+    for r, p, x1 in ((ra, axle, 10e3), (rw, wheel, 7142.9)):
+        k = 1.0 / (1e-4 + wheel_weight(p, w))
+        assert r.em_force_n[0] == pytest.approx(20e3 * k[0] / k.sum(), rel=1e-9)
+        assert r.em_force_n[0] == pytest.approx(x1, abs=0.1)
+        assert r.em_force_n.sum() == pytest.approx(20e3, rel=1e-12)

@@ -7,6 +7,15 @@ with the constraints of PLM (eq 4.2-4.4) and ``G_i^2 = h_i^2 + Fy_i^2`` (see :mo
 The Fy term is a constant, so the safety term adds ``q_i s_i^2`` (``q_i = w P_ref / G_i^2``) to
 each axle's cost in its total ``s_i = x_i + y_i``. ``w = 0`` is PLM.
 
+Per wheel (``sim.margin_per_wheel``: the problem carries each wheel end's peak force D_w and
+lateral force Fy_w, ``ProblemArrays.wheel_grip_n``): an axle's u_i^2 becomes the mean of its
+two wheel ends' u_w^2 = (Fx_w^2 + Fy_w^2) / D_w^2 with ``s_i`` split equally (Fx_w = s_i / 2:
+exact for the machine force through the open differential, an approximation for friction
+brakes, which the kernel splits by the wheels' remaining grip), so
+``q_i = w P_ref (1/D_l^2 + 1/D_r^2) / 8``. With equal wheels and no lateral force that is the
+axle's ``w P_ref / G_i^2`` (G_i = 2 D), so w keeps its scale. An axle without wheel data keeps
+the axle form.
+
 Exact solution. With a multiplier ``lam`` on ``sum s_i = F`` an axle answers with the PLM
 response ``s_i(mu)`` of :mod:`.qp` at the shifted multiplier ``mu`` that solves
 ``mu + 2 q_i s_i(mu) = lam`` (stationarity of ``phi_i(s) + q_i s^2 - lam s`` with ``phi_i`` the
@@ -21,7 +30,7 @@ from __future__ import annotations
 from numba import njit
 
 from .evaluate import finish
-from .problem import PARAM_WEIGHT
+from .problem import PARAM_WEIGHT, WG_PEAK_L, WG_PEAK_R
 from .qp import _BMIN, _HAS_HI, _HAS_LO, _KXLO, _L, _LAM_HI, _LAM_LO, _U, _axle, prepare
 
 #: reference power turning the dimensionless utilisation term into watts [W]:
@@ -194,6 +203,26 @@ def solve_paths(work, n, request_n, x_out, y_out):
     return total
 
 
+@njit(cache=True, inline="always")
+def utilisation_weight(prob, i, weight):
+    """q_i [W/N^2]: the safety term's coefficient of s_i^2 on axle ``i`` (module docstring).
+
+    Per-wheel grip data (``sim.margin_per_wheel``; D_left + D_right > 0): the mean of the two
+    wheel ends' u_w^2 with s_i split equally, q_i = w P_ref (1/D_l^2 + 1/D_r^2) / 8; else the
+    axle's, q_i = w P_ref / G_i^2.
+    """
+    dl = prob.wheel_grip_n[WG_PEAK_L, i]
+    dr = prob.wheel_grip_n[WG_PEAK_R, i]
+    if dl + dr > 0.0:
+        # a wheel without grip (D_w = 0) cannot be weighted; it adds nothing, like G_i = 0
+        inv = (1.0 / (dl * dl) if dl > 0.0 else 0.0) + (1.0 / (dr * dr) if dr > 0.0 else 0.0)
+        return weight * REFERENCE_POWER_W * 0.125 * inv
+    h = prob.friction_limit_n[i]
+    fy = prob.axle_fy_n[i]
+    g2 = h * h + fy * fy
+    return weight * REFERENCE_POWER_W / g2 if g2 > 0.0 else 0.0
+
+
 @njit(cache=True)
 def solve_weighted(prob, request_n, weight, work, x_out, y_out):
     """Exact optimum of the weighted problem (all actuators); returns the delivered sum [N]."""
@@ -201,11 +230,7 @@ def solve_weighted(prob, request_n, weight, work, x_out, y_out):
     everything = (1 << n) - 1
     prepare(prob, everything, everything, work)
     for i in range(n):
-        h = prob.friction_limit_n[i]
-        fy = prob.axle_fy_n[i]
-        g2 = h * h + fy * fy
-        q = weight * REFERENCE_POWER_W / g2 if g2 > 0.0 else 0.0
-        _build_path(work, i, q + prob.creep_w_per_n2[i])  # + the tyres' creep loss (creep.py)
+        _build_path(work, i, utilisation_weight(prob, i, weight) + prob.creep_w_per_n2[i])
     return solve_paths(work, n, request_n, x_out, y_out)
 
 
