@@ -155,3 +155,32 @@ def test_margin_per_wheel_is_one_option_away():
     assert on["stop_reason"] == off["stop_reason"] == "distance"
     assert on["energy_battery_kwh"] > off["energy_battery_kwh"]
     assert abs(on["closure_error"]) < 1e-4
+
+
+@pytest.mark.slow
+def test_weighted_per_wheel_is_one_option_away():
+    # plm-weighted with sim.margin_per_wheel weights the wheels' utilisation (docs/allocation.md
+    # (S4w)); measured 4x4 mountain mu 0.4 w = 5: normalised energy 0.019663 -> 0.019635, P20
+    # 0.4587 -> 0.4546
+    ov = {"strategy.w": 5.0}
+    runs = [
+        aw.metrics.summary(
+            aw.simulate(
+                "rigid-4x4",
+                "mountain",
+                "plm-weighted",
+                mu=0.4,
+                overrides={**ov, "sim.margin_per_wheel": pw},
+            )
+        )
+        for pw in (False, True)
+    ]
+    off, on = runs
+    assert on["stop_reason"] == off["stop_reason"] == "distance"
+    assert on["normalised_energy"] != off["normalised_energy"]
+    assert abs(on["closure_error"]) < 1e-4
+    # both between plm and the strongest weighting: the term still buys index for energy
+    plm = aw.metrics.summary(aw.simulate("rigid-4x4", "mountain", "plm", mu=0.4))
+    for s in runs:
+        assert s["normalised_energy"] > plm["normalised_energy"]
+        assert s["index_study_p20"] > plm["index_study_p20"] + 0.02
