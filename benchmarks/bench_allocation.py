@@ -134,7 +134,7 @@ def _daqp_setup(packed_k, r):
     return H, f, A, bu, bl, sense
 
 
-AB_STRATEGIES = ("plm", "plm-margin", "ilplm-exact", "ilplm-margin")
+AB_STRATEGIES = ("plm", "plm-margin", "ilplm-exact", "ilplm-margin", "plm-weighted")
 AB_TOPOLOGIES = ("4x4", "6x4", "8x4", "6x6")
 
 
