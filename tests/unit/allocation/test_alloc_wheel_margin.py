@@ -302,10 +302,25 @@ def wheel_weight(p, w):
     return np.where(has_wheels(p), w * 10e3 * inv / 8.0, axle)
 
 
-def daqp_weighted(p, q):
-    """min loss + sum_i q_i s_i^2 under PLM's constraints by daqp; (x, y, exitflag)."""
+def capped_rows(p, w):
+    """The rows plm-weighted solves on: the tyre's, and in braking (w > 0) an unpowered axle's
+    cap at plm's force (S2a, docs/allocation.md)."""
+    h = np.asarray(p.friction_limit_n, dtype=float).copy()
+    unpowered = (
+        (p.em_force_max_n <= p.em_force_min_n) & (p.em_loss_c_w == 0) & (p.em_loss_off_w == 0)
+    )
+    if p.force_request_n < 0 and w > 0 and np.any(unpowered & (p.brake_force_min_n < 0)):
+        plm = allocate(p, "plm")
+        h = np.where(unpowered, np.minimum(h, np.abs(plm.axle_force_n)), h)
+    return h
+
+
+def daqp_weighted(p, q, h=None):
+    """min loss + sum_i q_i s_i^2 under PLM's constraints (rows ``h``, default the problem's)
+    by daqp; (x, y, exitflag)."""
     import daqp
 
+    h = p.friction_limit_n if h is None else h
     n = p.n_axles
     s = 1e3
     H = np.zeros((2 * n, 2 * n))
@@ -322,12 +337,12 @@ def daqp_weighted(p, q):
         A[i, i] = A[i, n + i] = 1.0
     A[n, :] = 1.0
     f = p.force_request_n
-    bu = np.r_[p.em_force_max_n, np.zeros(n), p.friction_limit_n, f] / s
-    bl = np.r_[p.em_force_min_n, p.brake_force_min_n, -p.friction_limit_n, f] / s
+    bu = np.r_[p.em_force_max_n, np.zeros(n), h, f] / s
+    bl = np.r_[p.em_force_min_n, p.brake_force_min_n, -h, f] / s
     sense = np.zeros(3 * n + 1, dtype=np.int32)
     sense[-1] = 5
     sense[: 2 * n][bu[: 2 * n] <= bl[: 2 * n]] = 5
-    sense[2 * n : 3 * n][p.friction_limit_n <= 0] = 5
+    sense[2 * n : 3 * n][h <= 0] = 5
     z, _, flag, _ = daqp.solve(H, fvec, A, bu, bl, sense)
     return z[:n] * s, z[n:] * s, flag
 
@@ -362,7 +377,7 @@ def test_weighted_per_wheel_is_the_optimum_of_its_objective(case, w):
     r = allocate(p, "plm-weighted", w=w)
     check_feasible(p, r)
     q = wheel_weight(p, w)
-    x, y, flag = daqp_weighted(p, q)
+    x, y, flag = daqp_weighted(p, q, capped_rows(p, w))
     assume(flag >= 1)
     # daqp's tolerances are absolute (kN scaling): on rows of a few newtons its point can be
     # outside the bounds (a positive brake force of 0.5 N seen); compare only feasible points
