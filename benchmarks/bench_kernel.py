@@ -16,6 +16,9 @@ Figures
     matrix    the 96-run study on 2 workers (``axlewise matrix``), wall time, warm cache
     memory    peak resident memory of one 31 km run, per simulated km
 
+``--current-set KEY=VALUE`` applies a spec override to the current tree's loop runs only
+(``--current-set sim.tyre_mf=fast``: the fast Magic Formula against the references' exact one).
+
 Run: ``python benchmarks/bench_kernel.py [loop run cold matrix memory] [--repeats 3]``.
 """
 
@@ -35,13 +38,14 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 LOOP = """
-import json, sys, time, resource
+import json, os, sys, time, resource
 import axlewise as aw
 out = {}
+ov = json.loads(os.environ.get("AXLEWISE_BENCH_OVERRIDES", "{}"))  # --current-set (current only)
 for veh in ("rigid-4x4", "rigid-6x4"):
-    aw.simulate(veh, "circle-200m", "plm", mu=0.8)  # compile or load
+    aw.simulate(veh, "circle-200m", "plm", mu=0.8, **({"overrides": ov} if ov else {}))
     c = time.process_time()
-    r = aw.simulate(veh, "r1758", "plm", mu=0.4)
+    r = aw.simulate(veh, "r1758", "plm", mu=0.4, **({"overrides": ov} if ov else {}))
     c = time.process_time() - c
     out[veh] = r.metadata["simulated_time_s"] / r.metadata["wall_time_s"]
     # simulated s per CPU s of the whole call (less sensitive to other processes on the machine)
@@ -161,8 +165,18 @@ def main() -> None:
         default=REPO,
         help="source tree measured as current (default: this one)",
     )
+    ap.add_argument(
+        "--current-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="spec override for the current tree's loop runs only, e.g. sim.tyre_mf=fast",
+    )
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
+    cur_env = {
+        "AXLEWISE_BENCH_OVERRIDES": json.dumps(dict(kv.split("=", 1) for kv in args.current_set))
+    }
     tmp = Path(tempfile.mkdtemp(prefix="bench-kernel-"))
     ref = list(args.reference or [])
     made = []
@@ -188,7 +202,7 @@ def main() -> None:
                 "closed loop, plm, r1758 mu 0.4: real-time factor",
                 ref,
                 cur,
-                lambda t: child(t, LOOP),
+                lambda t: child(t, LOOP, cur_env if t == cur else None),
                 args.repeats,
             )
         if "run" in args.figures:

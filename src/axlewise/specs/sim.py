@@ -100,6 +100,12 @@ class SimSpec(Spec):
         description="plm-margin / ilplm-margin limit every wheel end's utilisation (with "
         "allocation_friction 'wheel'); false = each axle's (docs/allocation.md, 'Per wheel')",
     )
+    tyre_mf: Literal["exact", "fast"] = Field(
+        default="exact",
+        description="Magic Formula evaluation: 'exact' (libm atan/sin/cos) or 'fast' (branch-free "
+        "polynomials, every wheel in one vectorised pass; forces within ~1e-9 of the friction "
+        "force, docs/model.md §4.5)",
+    )
     plant_dt_s: float = Field(default=0.002, gt=0, le=0.01, description="fixed plant step [s]")
     controller_rate_hz: float = Field(default=100.0, gt=0, le=2000)
     record_rate_hz: float = Field(default=10.0, gt=0, le=1000)

@@ -15,7 +15,12 @@ import numpy as np
 from ..errors import InputError
 from ..specs.sim import SimSpec
 from ..specs.vehicle import VehicleSpec
+from .tyre import C_FAST, LANE_ROWS, LANES, fast_shape_violations, pack_lanes
 from .tyres import ROW_WIDTH, pack_tyre
+
+# the plant's stash rows of the lane array (after the tyre's rows): per wheel end, what its
+# spin update needs once every wheel's tyre has been evaluated (vehicle/plant.py)
+P_FZ, P_COS, P_SIN, P_VCX, P_VDEN, P_OMEGA = range(LANE_ROWS, LANE_ROWS + 6)
 
 ROLLING_RESISTANCE_LOW_SPEED_MPS = 0.1
 """Below this wheel speed the rolling-resistance force fades linearly to zero [m/s]."""
@@ -62,6 +67,12 @@ class PlantParams(NamedTuple):
     mf, mu_reference
         Packed tyre-model row per axle (one tyre, ``vehicle.tyres.ROW_WIDTH`` wide, the model id
         in its last column; PAC2002: the Magic Formula row) and its reference friction.
+    tyre_lanes, tyre_lanes_n
+        ``sim.tyre_mf = "fast"`` with PAC2002 on every axle and at most 8 wheel ends: the flat
+        lane array of :func:`axlewise.vehicle.tyre.mf_forces_lanes` (coefficients per wheel,
+        then inputs, outputs and the plant's stash rows ``P_*``; written by every plant step,
+        so one simulation at a time per array) and its lane count; otherwise an empty array
+        (the plant evaluates one wheel at a time).
     """
 
     n_axles: int
@@ -93,6 +104,36 @@ class PlantParams(NamedTuple):
     low_speed_mps: np.ndarray
     mf: np.ndarray
     mu_reference: np.ndarray
+    tyre_lanes: np.ndarray
+    tyre_lanes_n: int
+
+
+def _tyre_rows(axles, tyre_mf: str) -> tuple[np.ndarray, np.ndarray]:
+    """Packed tyre rows of the axles and the lane array (empty unless every wheel can use it).
+
+    ``tyre_mf = "fast"`` flags every PAC2002 row for the fast Magic Formula (an InputError if a
+    row is outside its validity, :func:`~axlewise.vehicle.tyre.fast_shape_violations`).
+    """
+    n = len(axles)
+    mf = np.ascontiguousarray(np.vstack([pack_tyre(a.tyre) for a in axles]).reshape(n, ROW_WIDTH))
+    lanes = np.zeros(0)
+    if tyre_mf != "fast":
+        return mf, lanes
+    for i, a in enumerate(axles):
+        if a.tyre.model != "pac2002":
+            continue  # other tyre models have one evaluation
+        bad = fast_shape_violations(mf[i])
+        if bad:
+            raise InputError(
+                f"sim.tyre_mf = 'fast' needs every shape factor C in [0, 2] and |pkx3| <= 2; "
+                f"tyre {a.tyre.name!r} has {', '.join(bad)} (use tyre_mf = 'exact')",
+                location=f"axles[{i}].tyre",
+                value=a.tyre.name,
+            )
+        mf[i, C_FAST] = 1.0
+    if all(a.tyre.model == "pac2002" for a in axles) and 2 * n <= LANES:
+        lanes = pack_lanes(mf, np.repeat(np.arange(n), 2), extra_rows=6)
+    return mf, lanes
 
 
 def load_groups(vehicle: VehicleSpec) -> list[list[int]]:
@@ -201,6 +242,7 @@ def build_plant_params(
         if a.drive is not None:
             inertia[i] += 0.5 * a.drive.machine.rotor_inertia_kgm2 * a.drive.gear_ratio**2
 
+    mf, lanes = _tyre_rows(axles, sim.tyre_mf)
     return PlantParams(
         n_axles=n,
         n_wheels=2 * n,
@@ -231,8 +273,8 @@ def build_plant_params(
         ),
         wheel_inertia_kgm2=inertia,
         low_speed_mps=np.array([a.tyre.low_speed_mps for a in axles]),
-        mf=np.ascontiguousarray(
-            np.vstack([pack_tyre(a.tyre) for a in axles]).reshape(n, ROW_WIDTH)
-        ),
+        mf=mf,
         mu_reference=np.array([a.tyre.mf_reference_mu for a in axles]),
+        tyre_lanes=lanes,
+        tyre_lanes_n=LANES,
     )

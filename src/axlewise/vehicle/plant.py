@@ -88,7 +88,18 @@ from .layout import (
     W_VX,
     state_size,
 )
-from .params import PREDICTION_FADE_MPS, ROLLING_RESISTANCE_LOW_SPEED_MPS, PlantParams
+from .params import (
+    P_COS,
+    P_FZ,
+    P_OMEGA,
+    P_SIN,
+    P_VCX,
+    P_VDEN,
+    PREDICTION_FADE_MPS,
+    ROLLING_RESISTANCE_LOW_SPEED_MPS,
+    PlantParams,
+)
+from .tyre import L_ALPHA, L_DFX, L_FX, L_FY, L_FZ, L_KAPPA, L_MU, LANES, mf_forces_lanes
 from .tyres import tyre_forces
 
 
@@ -117,6 +128,146 @@ def axle_loads(p, ax_mps2, grade_rad, aero_force_n, out_fz):
     cg = math.cos(grade_rad)
     for i in range(p.n_axles):
         out_fz[i] = p.fz_static_n[i] * cg + p.long_transfer_1pm[i] * m_pitch
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _axle_loads_steer(p, i, cg, m_pitch, phi, phid, ay_prev, steer):
+    """Axle ``i``: half its load, the lateral transfer, the road-wheel angles' cos/sin.
+
+    Returns ``half, dfz, cd_l, sd_l, cd_r, sd_r`` and the axle's roll damping and carried
+    suspension moment (summed by the caller).
+    """
+    # ---- loads of axle i: static share, pitch transfer, then lateral transfer
+    fz_ax = p.fz_static_n[i] * cg + p.long_transfer_1pm[i] * m_pitch
+    if fz_ax < 0.0:
+        fz_ax = 0.0
+    t = p.track_m[i]
+    k_i = p.roll_stiffness_nm_per_rad[i]
+    c_i = p.roll_damping_nms_per_rad[i]
+    geo = p.lateral_geometric_kgm[i] * ay_prev
+    dfz = (k_i * phi + c_i * phid + geo) / t  # right wheel gains in a left turn
+    half = 0.5 * fz_ax
+    if dfz > half:
+        dfz = half
+    elif dfz < -half:
+        dfz = -half
+    m_i = dfz * t - geo  # suspension moment actually carried (saturates at lift-off)
+
+    # ---- steering of axle i (cos/sin of the left and right road-wheel angles)
+    d_l = steer * p.steer_gain[i]
+    if d_l == 0.0:
+        cd_l, sd_l, cd_r, sd_r = 1.0, 0.0, 1.0, 0.0
+    elif p.ackermann != 0:
+        lb = p.steer_base_m[i]
+        tn = math.tan(d_l)
+        d_r = math.atan(lb * tn / (lb + 0.5 * t * tn))
+        d_l = math.atan(lb * tn / (lb - 0.5 * t * tn))
+        cd_l, sd_l, cd_r, sd_r = math.cos(d_l), math.sin(d_l), math.cos(d_r), math.sin(d_r)
+    else:
+        cd_l = math.cos(d_l)
+        sd_l = math.sin(d_l)
+        cd_r, sd_r = cd_l, sd_l
+    return half, dfz, cd_l, sd_l, cd_r, sd_r, c_i, m_i
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _wheel_slips(p, state, i, side, half, dfz, cd_l, sd_l, cd_r, sd_r, vx_e, vy_e, r_e):
+    """Wheel end ``side`` (0 left, 1 right) of axle ``i``: lateral position, load, wheel angle,
+    wheel-frame speed, its regularised denominator, spin speed and the slips (kappa, alpha)."""
+    t = p.track_m[i]
+    if side == 0:
+        y = 0.5 * t
+        fz = half - dfz
+        cd, sd = cd_l, sd_l
+    else:
+        y = -0.5 * t
+        fz = half + dfz
+        cd, sd = cd_r, sd_r
+    # wheel-centre velocity, body frame then wheel frame
+    vwx = vx_e - r_e * y
+    vwy = vy_e + r_e * p.axle_a_m[i]
+    vcx = vwx * cd + vwy * sd
+    vcy = -vwx * sd + vwy * cd
+    om = state[S_WHEEL0 + 2 * i + side]
+    vden = abs(vcx)
+    vlow = p.low_speed_mps[i]
+    if vden < vlow:
+        vden = vlow  # regularised slips at low speed
+    kappa = (p.rolling_radius_m[i] * om - vcx) / vden
+    alpha = -math.atan(vcy / vden)
+    return y, fz, cd, sd, vcx, vden, om, kappa, alpha
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _wheel_update(
+    p, state, inputs, out, dt, i, w, nw, y, fz, cd, sd, vcx, vden, om, kappa, alpha, fx, fy, dfx
+):
+    """Spin update and outputs of wheel end ``w`` (axle ``i``) from one tyre's forces.
+
+    ``fx, fy, dfx`` are those of one tyre (the wheel end carries ``n_tyres`` of them).
+    Returns the wheel end's force in the body frame (x, y) [N].
+    """
+    n = p.n_axles
+    rr = p.rolling_radius_m[i]
+    nt = p.n_tyres[i]
+    jw = p.wheel_inertia_kgm2[i]
+    crr = p.rolling_resistance_coefficient[i]
+    t_drive = 0.5 * inputs[IN_AXLE0 + i]  # open differential: half the axle's torque per end
+    t_brake = -inputs[IN_AXLE0 + n + w] * rr  # brakes act per wheel end
+    if t_brake < 0.0:
+        t_brake = 0.0
+    fx *= nt
+    fy *= nt
+    # ---- semi-implicit spin update: J dw = dt (T - r (Fx + dFx/dw dw) - T_b)
+    # Jacobian dFx/domega; past the friction peak (dFx/dkappa < 0) the secant Fx/kappa
+    # is used instead, so the update stays implicit (no overshoot of a locking or
+    # spinning wheel through zero slip)
+    slope = dfx
+    if kappa != 0.0:
+        sec = fx / (nt * kappa)
+        if sec > slope:
+            slope = sec
+    kw = slope * nt * rr / vden
+    if kw < 0.0:
+        kw = 0.0
+    a_eff = jw + dt * rr * kw
+    om_free = om + dt * (t_drive - rr * fx) / a_eff
+    imp = dt * t_brake / a_eff
+    if abs(om_free) <= imp:  # brake holds the wheel (static friction)
+        om_new = 0.0
+        tb = om_free * a_eff / dt
+    elif om_free > 0.0:
+        om_new = om_free - imp
+        tb = t_brake
+    else:
+        om_new = om_free + imp
+        tb = -t_brake
+    fx_eff = fx + kw * (om_new - om)
+    state[S_WHEEL0 + w] = om_new
+    out[OUT_WHEEL0 + W_OMEGA0 * nw + w] = om
+    # rolling resistance, C_rr Fz opposing the wheel's motion (eq 2.2)
+    vr = vcx
+    if vr > ROLLING_RESISTANCE_LOW_SPEED_MPS:
+        vr = ROLLING_RESISTANCE_LOW_SPEED_MPS
+    elif vr < -ROLLING_RESISTANCE_LOW_SPEED_MPS:
+        vr = -ROLLING_RESISTANCE_LOW_SPEED_MPS
+    f_rr = -crr * fz * vr / ROLLING_RESISTANCE_LOW_SPEED_MPS
+    fxw = fx_eff + f_rr
+    fbx = fxw * cd - fy * sd
+    fby = fxw * sd + fy * cd
+    out[OUT_WHEEL0 + W_FX * nw + w] = fx_eff
+    out[OUT_WHEEL0 + W_FY * nw + w] = fy
+    out[OUT_WHEEL0 + W_FZ * nw + w] = fz
+    out[OUT_WHEEL0 + W_KAPPA * nw + w] = kappa
+    out[OUT_WHEEL0 + W_ALPHA * nw + w] = alpha
+    out[OUT_WHEEL0 + W_OMEGA * nw + w] = om_new
+    # what the power terms need (they use the step-mid kinematics below)
+    out[OUT_WHEEL0 + W_F_RR * nw + w] = f_rr
+    out[OUT_WHEEL0 + W_T_BRAKE * nw + w] = tb
+    out[OUT_WHEEL0 + W_T_DRIVE * nw + w] = t_drive
+    out[OUT_WHEEL0 + W_COS_DELTA * nw + w] = cd
+    out[OUT_WHEEL0 + W_SIN_DELTA * nw + w] = sd
+    return fbx, fby
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -177,126 +328,107 @@ def plant_step(state, inputs, p, dt, out):
     mz = 0.0
     m_susp = 0.0
     c_tot = 0.0
-    for i in range(n):
-        # ---- loads of axle i: static share, pitch transfer, then lateral transfer
-        fz_ax = p.fz_static_n[i] * cg + p.long_transfer_1pm[i] * m_pitch
-        if fz_ax < 0.0:
-            fz_ax = 0.0
-        t = p.track_m[i]
-        k_i = p.roll_stiffness_nm_per_rad[i]
-        c_i = p.roll_damping_nms_per_rad[i]
-        c_tot += c_i
-        geo = p.lateral_geometric_kgm[i] * ay_prev
-        dfz = (k_i * phi + c_i * phid + geo) / t  # right wheel gains in a left turn
-        half = 0.5 * fz_ax
-        if dfz > half:
-            dfz = half
-        elif dfz < -half:
-            dfz = -half
-        m_susp += dfz * t - geo  # suspension moment actually carried (saturates at lift-off)
-
-        # ---- steering of axle i (cos/sin of the left and right road-wheel angles)
-        d_l = steer * p.steer_gain[i]
-        if d_l == 0.0:
-            cd_l, sd_l, cd_r, sd_r = 1.0, 0.0, 1.0, 0.0
-        elif p.ackermann != 0:
-            lb = p.steer_base_m[i]
-            tn = math.tan(d_l)
-            d_r = math.atan(lb * tn / (lb + 0.5 * t * tn))
-            d_l = math.atan(lb * tn / (lb - 0.5 * t * tn))
-            cd_l, sd_l, cd_r, sd_r = math.cos(d_l), math.sin(d_l), math.cos(d_r), math.sin(d_r)
-        else:
-            cd_l = math.cos(d_l)
-            sd_l = math.sin(d_l)
-            cd_r, sd_r = cd_l, sd_l
-
-        a_i = p.axle_a_m[i]
-        rr = p.rolling_radius_m[i]
-        nt = p.n_tyres[i]
-        jw = p.wheel_inertia_kgm2[i]
-        vlow = p.low_speed_mps[i]
-        mu_s = mu / p.mu_reference[i]
-        crr = p.rolling_resistance_coefficient[i]
-        t_drive = 0.5 * inputs[IN_AXLE0 + i]  # open differential: half the axle's torque per end
-        for side in range(2):
-            w = 2 * i + side
-            t_brake = -inputs[IN_AXLE0 + n + w] * rr  # brakes act per wheel end
-            if t_brake < 0.0:
-                t_brake = 0.0
-            if side == 0:
-                y = 0.5 * t
-                fz = half - dfz
-                cd, sd = cd_l, sd_l
-            else:
-                y = -0.5 * t
-                fz = half + dfz
-                cd, sd = cd_r, sd_r
-            # wheel-centre velocity, body frame then wheel frame
-            vwx = vx_e - r_e * y
-            vwy = vy_e + r_e * a_i
-            vcx = vwx * cd + vwy * sd
-            vcy = -vwx * sd + vwy * cd
-            om = state[S_WHEEL0 + w]
-            vden = abs(vcx)
-            if vden < vlow:
-                vden = vlow  # regularised slips at low speed
-            kappa = (rr * om - vcx) / vden
-            alpha = -math.atan(vcy / vden)
-            fx, fy, dfx = tyre_forces(p.mf, i, fz / nt, kappa, alpha, mu_s)
-            fx *= nt
-            fy *= nt
-            # ---- semi-implicit spin update: J dw = dt (T - r (Fx + dFx/dw dw) - T_b)
-            # Jacobian dFx/domega; past the friction peak (dFx/dkappa < 0) the secant Fx/kappa
-            # is used instead, so the update stays implicit (no overshoot of a locking or
-            # spinning wheel through zero slip)
-            slope = dfx
-            if kappa != 0.0:
-                sec = fx / (nt * kappa)
-                if sec > slope:
-                    slope = sec
-            kw = slope * nt * rr / vden
-            if kw < 0.0:
-                kw = 0.0
-            a_eff = jw + dt * rr * kw
-            om_free = om + dt * (t_drive - rr * fx) / a_eff
-            imp = dt * t_brake / a_eff
-            if abs(om_free) <= imp:  # brake holds the wheel (static friction)
-                om_new = 0.0
-                tb = om_free * a_eff / dt
-            elif om_free > 0.0:
-                om_new = om_free - imp
-                tb = t_brake
-            else:
-                om_new = om_free + imp
-                tb = -t_brake
-            fx_eff = fx + kw * (om_new - om)
-            state[S_WHEEL0 + w] = om_new
-            out[OUT_WHEEL0 + W_OMEGA0 * nw + w] = om
-            # rolling resistance, C_rr Fz opposing the wheel's motion (eq 2.2)
-            vr = vcx
-            if vr > ROLLING_RESISTANCE_LOW_SPEED_MPS:
-                vr = ROLLING_RESISTANCE_LOW_SPEED_MPS
-            elif vr < -ROLLING_RESISTANCE_LOW_SPEED_MPS:
-                vr = -ROLLING_RESISTANCE_LOW_SPEED_MPS
-            f_rr = -crr * fz * vr / ROLLING_RESISTANCE_LOW_SPEED_MPS
-            fxw = fx_eff + f_rr
-            fbx = fxw * cd - fy * sd
-            fby = fxw * sd + fy * cd
-            fx_b += fbx
-            fy_b += fby
-            mz += a_i * fby - y * fbx
-            out[OUT_WHEEL0 + W_FX * nw + w] = fx_eff
-            out[OUT_WHEEL0 + W_FY * nw + w] = fy
-            out[OUT_WHEEL0 + W_FZ * nw + w] = fz
-            out[OUT_WHEEL0 + W_KAPPA * nw + w] = kappa
-            out[OUT_WHEEL0 + W_ALPHA * nw + w] = alpha
-            out[OUT_WHEEL0 + W_OMEGA * nw + w] = om_new
-            # what the power terms need (they use the step-mid kinematics below)
-            out[OUT_WHEEL0 + W_F_RR * nw + w] = f_rr
-            out[OUT_WHEEL0 + W_T_BRAKE * nw + w] = tb
-            out[OUT_WHEEL0 + W_T_DRIVE * nw + w] = t_drive
-            out[OUT_WHEEL0 + W_COS_DELTA * nw + w] = cd
-            out[OUT_WHEEL0 + W_SIN_DELTA * nw + w] = sd
+    lanes = p.tyre_lanes
+    if lanes.size == 0:
+        # one wheel at a time: its tyre model through the dispatch (exact PAC2002, brush, ...)
+        for i in range(n):
+            half, dfz, cd_l, sd_l, cd_r, sd_r, c_i, m_i = _axle_loads_steer(
+                p, i, cg, m_pitch, phi, phid, ay_prev, steer
+            )
+            c_tot += c_i
+            m_susp += m_i
+            nt = p.n_tyres[i]
+            mu_s = mu / p.mu_reference[i]
+            for side in range(2):
+                w = 2 * i + side
+                y, fz, cd, sd, vcx, vden, om, kappa, alpha = _wheel_slips(
+                    p, state, i, side, half, dfz, cd_l, sd_l, cd_r, sd_r, vx_e, vy_e, r_e
+                )
+                fx, fy, dfx = tyre_forces(p.mf, i, fz / nt, kappa, alpha, mu_s)
+                fbx, fby = _wheel_update(
+                    p,
+                    state,
+                    inputs,
+                    out,
+                    dt,
+                    i,
+                    w,
+                    nw,
+                    y,
+                    fz,
+                    cd,
+                    sd,
+                    vcx,
+                    vden,
+                    om,
+                    kappa,
+                    alpha,
+                    fx,
+                    fy,
+                    dfx,
+                )
+                fx_b += fbx
+                fy_b += fby
+                mz += p.axle_a_m[i] * fby - y * fbx
+    else:
+        # fast Magic Formula on every wheel at once (sim.tyre_mf = "fast"): slips of all wheels
+        # first, then one vectorised evaluation (tyre.mf_forces_lanes), then the wheel updates
+        for i in range(n):
+            half, dfz, cd_l, sd_l, cd_r, sd_r, c_i, m_i = _axle_loads_steer(
+                p, i, cg, m_pitch, phi, phid, ay_prev, steer
+            )
+            c_tot += c_i
+            m_susp += m_i
+            nt = p.n_tyres[i]
+            mu_s = mu / p.mu_reference[i]
+            for side in range(2):
+                w = 2 * i + side
+                y, fz, cd, sd, vcx, vden, om, kappa, alpha = _wheel_slips(
+                    p, state, i, side, half, dfz, cd_l, sd_l, cd_r, sd_r, vx_e, vy_e, r_e
+                )
+                lanes[L_FZ * LANES + w] = fz / nt
+                lanes[L_KAPPA * LANES + w] = kappa
+                lanes[L_ALPHA * LANES + w] = alpha
+                lanes[L_MU * LANES + w] = mu_s
+                # the plant's own stash rows: what the wheel update needs after the evaluation
+                lanes[P_FZ * LANES + w] = fz
+                lanes[P_COS * LANES + w] = cd
+                lanes[P_SIN * LANES + w] = sd
+                lanes[P_VCX * LANES + w] = vcx
+                lanes[P_VDEN * LANES + w] = vden
+                lanes[P_OMEGA * LANES + w] = om
+        mf_forces_lanes(lanes, p.tyre_lanes_n)
+        for i in range(n):
+            nt = p.n_tyres[i]
+            t = p.track_m[i]
+            for side in range(2):
+                w = 2 * i + side
+                y = 0.5 * t if side == 0 else -0.5 * t
+                fbx, fby = _wheel_update(
+                    p,
+                    state,
+                    inputs,
+                    out,
+                    dt,
+                    i,
+                    w,
+                    nw,
+                    y,
+                    lanes[P_FZ * LANES + w],
+                    lanes[P_COS * LANES + w],
+                    lanes[P_SIN * LANES + w],
+                    lanes[P_VCX * LANES + w],
+                    lanes[P_VDEN * LANES + w],
+                    lanes[P_OMEGA * LANES + w],
+                    lanes[L_KAPPA * LANES + w],
+                    lanes[L_ALPHA * LANES + w],
+                    lanes[L_FX * LANES + w],
+                    lanes[L_FY * LANES + w],
+                    lanes[L_DFX * LANES + w],
+                )
+                fx_b += fbx
+                fy_b += fby
+                mz += p.axle_a_m[i] * fby - y * fbx
 
     # ---- body: drag, grade (along the road tangent, at -e_psi in the body frame)
     fx_b -= f_aero
