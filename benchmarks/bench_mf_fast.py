@@ -9,9 +9,11 @@
 2. **Speed** (default): a compiled loop that mimics the plant step: 4 or 6 wheels with their
    own loads, every step's slips and loads depending on the previous step's forces (a
    semi-implicit wheel update with dF_x/dkappa, load transfer from the forces), so the calls
-   form the same dependent chains as in the closed loop; exact and fast paths through the
-   row's flag (``mf_forces``, the call site the plant uses), alternating, CPU time, medians.
-   Printed in ns per tyre evaluation, with the machine load.
+   form the same dependent chains as in the closed loop. Three ways, alternating, CPU time,
+   medians: exact and scalar fast through the row's flag (``mf_forces``, one wheel at a time,
+   as the plant's fallback), and the fast lanes (``mf_forces_lanes``: every wheel's slips,
+   one vectorised call, then the updates, as the plant's default path). Printed in ns per
+   tyre evaluation, with the machine load.
 3. ``--fit`` reproduces the polynomial coefficients of ``axlewise.vehicle._fastmath``.
 
 Run: ``python benchmarks/bench_mf_fast.py [--error] [--fit] [--repeats 7]``.

@@ -28,6 +28,9 @@ VOLATILE = ("wall_time_s", "real_time_factor")
 #: relative tolerance of a golden comparison; absolute floor for figures that are ~0
 RTOL = 1e-9
 ATOL = 1e-12
+#: the goldens are computed with the exact Magic Formula (``sim.tyre_mf = "exact"``); the
+#: default fast evaluation must stay within RTOL_FAST of them (docs/model.md §4.5)
+RTOL_FAST = 1e-5
 
 
 def cell_id(cell: tuple[str, str, str, float, str]) -> str:
@@ -38,18 +41,26 @@ def cell_id(cell: tuple[str, str, str, float, str]) -> str:
     )
 
 
-def cell_summary(cell: tuple[str, str, str, float, str]) -> dict[str, float | int | str]:
-    """Run one cell and return its summary without the machine-dependent figures."""
+def cell_summary(
+    cell: tuple[str, str, str, float, str], tyre_mf: str = "exact"
+) -> dict[str, float | int | str]:
+    """Run one cell and return its summary without the machine-dependent figures.
+
+    ``tyre_mf`` is the Magic Formula evaluation (``sim.tyre_mf``): the goldens are the exact
+    path's, so that a change of the fast polynomials never moves them.
+    """
     import axlewise as aw
 
     vehicle, route, strategy, mu, params = cell
-    result = aw.simulate(vehicle, route, strategy, mu=mu, overrides={"sim.params": params})
+    result = aw.simulate(
+        vehicle, route, strategy, mu=mu, overrides={"sim.params": params, "sim.tyre_mf": tyre_mf}
+    )
     row = aw.metrics.summary(result)
     return {k: v for k, v in row.items() if k not in VOLATILE}
 
 
-def differences(golden: dict, now: dict) -> list[str]:
-    """Human-readable list of the figures that drifted beyond ``RTOL`` (empty: no drift)."""
+def differences(golden: dict, now: dict, rtol: float = RTOL) -> list[str]:
+    """Human-readable list of the figures that drifted beyond ``rtol`` (empty: no drift)."""
     out = []
     for k in sorted(set(golden) | set(now)):
         if k not in golden or k not in now:
@@ -63,7 +74,7 @@ def differences(golden: dict, now: dict) -> list[str]:
         a, b = float(a), float(b)
         if math.isnan(a) and math.isnan(b):
             continue
-        if not abs(a - b) <= ATOL + RTOL * max(abs(a), abs(b)):
+        if not abs(a - b) <= ATOL + rtol * max(abs(a), abs(b)):
             rel = abs(a - b) / max(abs(a), abs(b), ATOL)
             out.append(f"{k}: {a!r} -> {b!r} (relative {rel:.2e})")
     return out

@@ -101,10 +101,10 @@ class SimSpec(Spec):
         "allocation_friction 'wheel'); false = each axle's (docs/allocation.md, 'Per wheel')",
     )
     tyre_mf: Literal["exact", "fast"] = Field(
-        default="exact",
-        description="Magic Formula evaluation: 'exact' (libm atan/sin/cos) or 'fast' (branch-free "
-        "polynomials, every wheel in one vectorised pass; forces within ~1e-9 of the friction "
-        "force, docs/model.md §4.5)",
+        default="fast",
+        description="Magic Formula evaluation: 'fast' (branch-free polynomials, every wheel in one "
+        "vectorised pass; forces within 3e-9 of mu Fz, summaries within ~1e-7 of 'exact', "
+        "docs/model.md §4.5) or 'exact' (libm atan/sin/cos/exp, the regression goldens' path)",
     )
     plant_dt_s: float = Field(default=0.002, gt=0, le=0.01, description="fixed plant step [s]")
     controller_rate_hz: float = Field(default=100.0, gt=0, le=2000)
