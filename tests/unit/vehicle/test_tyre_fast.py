@@ -151,7 +151,7 @@ def test_build_wires_the_option():
     from axlewise.vehicle.params import build_plant_params
 
     veh = load_vehicle("rigid-6x4")
-    exact = build_plant_params(veh, SimSpec())
+    exact = build_plant_params(veh, SimSpec(tyre_mf="exact"))
     fast = build_plant_params(veh, SimSpec(tyre_mf="fast"))
     assert exact.tyre_lanes.size == 0 and not exact.mf[:, C_FAST].any()
     assert fast.tyre_lanes.size > 0 and fast.mf[:, C_FAST].all()
@@ -164,6 +164,7 @@ def test_build_wires_the_option():
         build_plant_params(bad, SimSpec(tyre_mf="fast"))
     with pytest.raises(ValueError):
         SimSpec(tyre_mf="approximate")
+    assert SimSpec().tyre_mf == "fast"  # the default (docs/model.md §4.5)
 
 
 @pytest.mark.slow
