@@ -14,9 +14,13 @@
    as the plant's fallback), and the fast lanes (``mf_forces_lanes``: every wheel's slips,
    one vectorised call, then the updates, as the plant's default path). Printed in ns per
    tyre evaluation, with the machine load.
-3. ``--fit`` reproduces the polynomial coefficients of ``axlewise.vehicle._fastmath``.
+3. ``--loop``: the closed loop (rigid-4x4 and rigid-6x4, r1758, plm, mu 0.4) with
+   ``sim.tyre_mf`` exact and fast alternating in one process (the same compiled kernel: the
+   path is data), CPU-time real-time factors. Against other trees: ``bench_kernel.py loop
+   --current-set sim.tyre_mf=...``.
+4. ``--fit`` reproduces the polynomial coefficients of ``axlewise.vehicle._fastmath``.
 
-Run: ``python benchmarks/bench_mf_fast.py [--error] [--fit] [--repeats 7]``.
+Run: ``python benchmarks/bench_mf_fast.py [--error] [--loop] [--fit] [--repeats 7]``.
 """
 
 from __future__ import annotations
@@ -331,10 +335,29 @@ def speed(repeats: int, n_steps: int) -> None:
     print(f"  load {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
+def closed_loop(repeats: int) -> None:
+    import axlewise as aw
+
+    print(f"closed loop, r1758, plm, mu 0.4: CPU-time real-time factor, {repeats} alternating runs")
+    for veh in ("rigid-4x4", "rigid-6x4"):
+        aw.simulate(veh, "circle-200m", "plm", mu=0.8)  # compile or load
+        t: dict[str, list[float]] = {"exact": [], "fast": []}
+        for rep in range(repeats):
+            for mode in ("exact", "fast") if rep % 2 == 0 else ("fast", "exact"):
+                c = time.process_time()
+                r = aw.simulate(veh, "r1758", "plm", mu=0.4, overrides={"sim.tyre_mf": mode})
+                t[mode].append(r.metadata["simulated_time_s"] / (time.process_time() - c))
+        me, mf = statistics.median(t["exact"]), statistics.median(t["fast"])
+        runs = "; ".join(f"{k} " + " ".join(f"{x:.0f}" for x in v) for k, v in t.items())
+        print(f"  {veh}: exact {me:.0f}x, fast {mf:.0f}x, fast/exact {mf / me:.2f} (runs: {runs})")
+    print(f"  load {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--error", action="store_true")
     ap.add_argument("--fit", action="store_true")
+    ap.add_argument("--loop", action="store_true")
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--steps", type=int, default=200_000)
     ap.add_argument("--tir-dir", type=Path, default=Path("/work/shared/data/tyres"))
@@ -343,5 +366,7 @@ if __name__ == "__main__":
         fit()
     if args.error:
         error(args.tir_dir)
-    if not (args.fit or args.error):
+    if args.loop:
+        closed_loop(args.repeats)
+    if not (args.fit or args.error or args.loop):
         speed(args.repeats, args.steps)
