@@ -167,6 +167,22 @@ def test_build_wires_the_option():
     assert SimSpec().tyre_mf == "fast"  # the default (docs/model.md §4.5)
 
 
+def test_lanes_cover_eight_wheel_ends_and_fall_back_otherwise():
+    from axlewise.specs import SimSpec, load_vehicle
+    from axlewise.vehicle.params import build_plant_params
+
+    fast = SimSpec(tyre_mf="fast")
+    p8 = build_plant_params(load_vehicle("rigid-8x4"), fast)
+    assert p8.n_wheels == LANES and p8.tyre_lanes.size > 0
+    # a brush tyre on one axle: no lanes, the PAC2002 rows still flagged for the scalar fast path
+    veh = load_vehicle("rigid-4x4")
+    brush = load_tyre("truck-315-80r22.5-brush")
+    axles = [veh.axles[0].model_copy(update={"tyre": brush}), *veh.axles[1:]]
+    mixed = build_plant_params(veh.model_copy(update={"axles": type(veh.axles)(axles)}), fast)
+    assert mixed.tyre_lanes.size == 0
+    assert mixed.mf[0, C_FAST] == 0.0 and mixed.mf[1, C_FAST] == 1.0
+
+
 @pytest.mark.slow
 def test_closed_loop_fast_close_to_exact():
     import axlewise as aw
