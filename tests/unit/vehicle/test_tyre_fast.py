@@ -139,6 +139,18 @@ def test_lanes_equal_the_scalar_fast_path(shifts):
             assert got == pytest.approx(ref, rel=1e-14, abs=1e-9)
 
 
+@pytest.mark.skipif(
+    __import__("platform").machine() not in ("x86_64", "AMD64"), reason="x86 instruction names"
+)
+def test_lanes_are_vectorised():
+    # the fast path's speed is LLVM vectorising the lane loop (docs/model.md §4.13): packed
+    # double divisions (divpd, any SIMD width) must be in its machine code
+    lanes = pack_lanes(_row(TYRES[0], fast=True), np.array([0, 0]))
+    mf_forces_lanes(lanes, LANES)
+    asm = mf_forces_lanes.inspect_asm(mf_forces_lanes.signatures[0])
+    assert "divpd" in asm
+
+
 def test_shape_factor_check():
     row = pack_mf(load_tyre(TYRES[0]))
     assert fast_shape_violations(row) == []
