@@ -145,9 +145,13 @@ def test_lanes_equal_the_scalar_fast_path(shifts):
 def test_lanes_are_vectorised():
     # the fast path's speed is LLVM vectorising the lane loop (docs/model.md §4.13): packed
     # double divisions (divpd, any SIMD width) must be in its machine code
+    # (a fresh compile: a function loaded from numba's disk cache has no assembly to inspect)
+    from numba import njit
+
+    fresh = njit(error_model="numpy", cache=False)(mf_forces_lanes.py_func)
     lanes = pack_lanes(_row(TYRES[0], fast=True), np.array([0, 0]))
-    mf_forces_lanes(lanes, LANES)
-    asm = mf_forces_lanes.inspect_asm(mf_forces_lanes.signatures[0])
+    fresh(lanes, LANES)
+    asm = fresh.inspect_asm(fresh.signatures[0])
     assert "divpd" in asm
 
 
