@@ -97,8 +97,9 @@ class SimSpec(Spec):
     )
     margin_per_wheel: bool = Field(
         default=False,
-        description="plm-margin / ilplm-margin limit every wheel end's utilisation (with "
-        "allocation_friction 'wheel'); false = each axle's (docs/allocation.md, 'Per wheel')",
+        description="plm-margin / ilplm-margin limit every wheel end's utilisation and "
+        "plm-weighted weights it (with allocation_friction 'wheel'); false = each axle's "
+        "(docs/allocation.md, 'Per wheel')",
     )
     tyre_mf: Literal["exact", "fast"] = Field(
         default="fast",
