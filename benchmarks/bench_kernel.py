@@ -85,7 +85,7 @@ def timed(
 ) -> float:
     env = {**os.environ, "PYTHONPATH": str(tree / "src"), **(env_extra or {})}
     t = time.perf_counter()
-    subprocess.run(
+    out = subprocess.run(
         [
             sys.executable,
             "-c",
@@ -98,7 +98,11 @@ def timed(
         check=False,
         cwd=cwd,
     )
-    return time.perf_counter() - t
+    s = time.perf_counter() - t
+    # 3: a run stopped early (the command finished); anything else is a failure, not a time
+    if out.returncode not in (0, 3):
+        raise RuntimeError(f"{tree}: axlewise {' '.join(args)} failed:\n{out.stderr[-2000:]}")
+    return s
 
 
 def pairs(name: str, ref, cur: Path, fn, repeats: int) -> None:
@@ -192,11 +196,22 @@ def main() -> None:
                 args.repeats,
             )
         if "run" in args.figures:
+
+            def run(t: Path) -> float:
+                # a fresh folder each time: the same folder again would resume (nothing to run),
+                # and another tree's results there are refused
+                out = tmp / f"run-{time.time_ns()}"
+                s = timed(t, ["run", "--out", str(out)])
+                shutil.rmtree(out, ignore_errors=True)
+                return s
+
+            for t in [*(ref if isinstance(ref, list) else [ref]), cur]:
+                run(t)  # warm every cache
             pairs(
                 "warm `axlewise run` (3 strategies, figures, report)",
                 ref,
                 cur,
-                lambda t: timed(t, ["run", "--out", str(tmp / "run")]),
+                run,
                 args.repeats,
             )
         if "cold" in args.figures:

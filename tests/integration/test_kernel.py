@@ -54,12 +54,47 @@ def test_recorder_flushes_keep_every_row(monkeypatch):
     assert np.all(np.diff(t) > 0)
 
 
-def test_table_dtypes_float64_for_integrals_float32_elsewhere():
+def test_table_dtypes_and_exact_figures_against_float64():
     r = aw.simulate("rigid-4x4", "circle-200m", "plm", mu=0.8)
+    exact = aw.simulate(
+        "rigid-4x4", "circle-200m", "plm", mu=0.8, overrides={"sim.record_precision": "float64"}
+    )
     dt = r.table.dtypes
-    assert dt["time_s"] == np.float64 and dt["energy_battery_j"] == np.float64
-    assert dt["energy_axle1_em_loss_j"] == np.float64 and dt["soc"] == np.float64
+    assert dt["time_s"] == np.float64 and dt["soc"] == np.float64
+    assert dt["energy_battery_j"] == np.float32 and dt["energy_axle1_em_loss_j"] == np.float32
     assert dt["wheel1L_fx_n"] == np.float32 and dt["speed_mps"] == np.float32
+    assert dt["axle1_em_on"] == np.int8 and dt["allocation_status"] == np.int8
+    assert (exact.table.dtypes == np.float64).all()
+    for c in r.table.columns:
+        a, b = r.table[c].to_numpy(), exact.table[c].to_numpy()
+        if a.dtype == np.int8:  # flags and enumerations: exact
+            np.testing.assert_array_equal(a, b, err_msg=c)
+        else:
+            np.testing.assert_array_equal(a, b.astype(a.dtype), err_msg=c)
+    # the loop's float64 integrals at the ends: every energy figure equals the float64 run's
+    ends = r.metadata["integral_ends"]
+    assert ends["rows"] == len(r.table)
+    for c, (first, last) in ends["columns"].items():
+        x = exact.table[c].to_numpy()
+        assert (first, last) == (x[0], x[-1]), c
+    s, s64 = aw.metrics.summary(r), aw.metrics.summary(exact)
+    for k in s:
+        if k.startswith(("energy_", "loss_share_", "battery_kwh", "efficiency", "regen")) or k in (
+            "normalised_energy",
+            "closure_error",
+            "slip_long_share_work",
+            "slip_long_per_traction",
+            "switch_count",
+        ):
+            assert s[k] == s64[k] or (s[k] != s[k] and s64[k] != s64[k]), k
+
+
+def test_result_table_bytes_per_row():
+    r = aw.simulate("rigid-6x4", "circle-200m", "efu", mu=0.8)
+    per_row = r.table.memory_usage(index=False).sum() / len(r.table)
+    assert per_row == sum(d.itemsize for d in r.table.dtypes)
+    # 3 float64 columns, int8 flags, float32 for the rest: under half of all-float64
+    assert per_row < 0.5 * 8 * r.table.shape[1]
 
 
 FRESH = textwrap.dedent(

@@ -16,6 +16,7 @@ from .energy import (
     energy_accounting,
     energy_balance,
     final_energy_j,
+    gained,
     normalised_energy,
 )
 from .onroad import (
@@ -315,6 +316,7 @@ __all__ = [
     "energy_accounting",
     "energy_balance",
     "final_energy_j",
+    "gained",
     "friction_circle_instant_m",
     "friction_circle_instant_of",
     "hold_weights",

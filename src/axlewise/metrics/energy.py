@@ -1,7 +1,8 @@
 """Energies per loss category, normalised energy (eq 6.1) and the energy-balance closure.
 
 The simulation integrates every power at the plant step and records the running integral as
-``energy_<category>_j`` next to ``power_<category>_w``; these functions read the final values.
+``energy_<category>_j`` next to ``power_<category>_w``; these functions read what it gained
+over the run (:func:`gained`: the loop's exact float64 ends, the table stores float32).
 """
 
 from __future__ import annotations
@@ -28,11 +29,50 @@ LOSS_CATEGORIES = (
 STUDY_NORMALISED_CATEGORIES = ("rolling", "slip_long", "em", "transmission", "brake")
 
 
-def final_energy_j(table, name: str) -> float:
-    """Last value of the running integral ``energy_<name>_j`` [J]; trapezoid of the power if absent."""
+def gained(source, column: str) -> float:
+    """What a recorded series gained over the run: last minus first value, in float64.
+
+    Parameters
+    ----------
+    source : SimulationResult or pandas.DataFrame
+        A result, or its table alone.
+    column : str
+        Column name (``energy_battery_j``) [the column's unit].
+
+    Notes
+    -----
+    The result table stores the running integrals ``energy_*`` in float32 (~6e-8 relative);
+    the loop's exact float64 values at the first and last row travel with a result in
+    ``metadata['integral_ends']``. They are used when they belong to the table at hand: the
+    same number of rows, the same first and last ``time_s``, and the table's end values equal
+    to them as the column stores them (a sliced or edited table falls back to its own values).
+    """
+    table = getattr(source, "table", source)
+    x = table[column].to_numpy()
+    ends = (getattr(source, "metadata", None) or {}).get("integral_ends") or {}
+    exact = (ends.get("columns") or {}).get(column)
+    if exact is not None and len(x) == ends.get("rows") and len(x):
+        t = table["time_s"].to_numpy()
+        if (
+            float(t[0]) == ends["time_s"][0]
+            and float(t[-1]) == ends["time_s"][1]
+            and x[0] == x.dtype.type(exact[0])
+            and x[-1] == x.dtype.type(exact[1])
+        ):
+            return float(exact[1] - exact[0])
+    return float(np.float64(x[-1]) - np.float64(x[0]))
+
+
+def final_energy_j(source, name: str) -> float:
+    """What the running integral ``energy_<name>_j`` gained over the run [J] (:func:`gained`:
+    exact when ``source`` is the result); the trapezoid of ``power_<name>_w`` if absent.
+
+    ``source`` is a :class:`~axlewise.results.SimulationResult` or its table.
+    """
+    table = getattr(source, "table", source)
     col = f"energy_{name}_j"
     if col in table.columns:
-        return float(table[col].to_numpy()[-1] - table[col].to_numpy()[0])
+        return gained(source, col)
     pcol = f"power_{name}_w"
     if pcol in table.columns:
         return float(
@@ -46,12 +86,12 @@ def final_energy_j(table, name: str) -> float:
 def energies_kwh(result) -> dict[str, float]:
     """Energy per loss category [kWh], per machine, and the battery's net output [kWh]."""
     t = result.table
-    out = {c: final_energy_j(t, c) / J_PER_KWH for c in LOSS_CATEGORIES}
+    out = {c: final_energy_j(result, c) / J_PER_KWH for c in LOSS_CATEGORIES}
     for i in range(1, result.n_axles + 1):
         name = f"axle{i}_em_loss"
         if f"energy_{name}_j" in t.columns:
-            out[name] = final_energy_j(t, name) / J_PER_KWH
-    out["battery"] = final_energy_j(t, "battery") / J_PER_KWH
+            out[name] = final_energy_j(result, name) / J_PER_KWH
+    out["battery"] = final_energy_j(result, "battery") / J_PER_KWH
     return out
 
 
@@ -63,7 +103,7 @@ def normalised_energy(result, categories=STUDY_NORMALISED_CATEGORIES) -> float:
     g = float(result.metadata.get("gravity_mps2", 9.81))
     if dist <= 0:
         return float("nan")
-    total = sum(final_energy_j(t, c) for c in categories)
+    total = sum(final_energy_j(result, c) for c in categories)
     return total / (dist * mass * g)
 
 
@@ -75,11 +115,10 @@ def energy_balance(result) -> dict[str, float]:
     residual relative to the energy turned over (battery energy plus every loss, so a run
     that mostly recuperates is judged on the same scale).
     """
-    t = result.table
-    e_batt = final_energy_j(t, "battery")
-    losses = {c: final_energy_j(t, c) for c in LOSS_CATEGORIES}
-    dkin = float(t["energy_kinetic_j"].to_numpy()[-1] - t["energy_kinetic_j"].to_numpy()[0])
-    dpot = float(t["energy_potential_j"].to_numpy()[-1] - t["energy_potential_j"].to_numpy()[0])
+    e_batt = final_energy_j(result, "battery")
+    losses = {c: final_energy_j(result, c) for c in LOSS_CATEGORIES}
+    dkin = gained(result, "energy_kinetic_j")
+    dpot = gained(result, "energy_potential_j")
     residual = e_batt - (dkin + dpot + sum(losses.values()))
     scale = abs(e_batt) + sum(losses.values())
     return {
@@ -112,7 +151,7 @@ def energy_accounting(result) -> dict[str, float]:
     nan = float("nan")
     out: dict[str, float] = {}
     dist_km = float(t["distance_m"].to_numpy()[-1] - t["distance_m"].to_numpy()[0]) / 1000.0
-    e_batt = final_energy_j(t, "battery")
+    e_batt = final_energy_j(result, "battery")
     bal = energy_balance(result)
     stored = bal["kinetic_change_j"] + bal["potential_change_j"]
     out["battery_kwh_per_km_raw"] = e_batt / J_PER_KWH / dist_km if dist_km > 0 else nan
@@ -125,14 +164,16 @@ def energy_accounting(result) -> dict[str, float]:
         if f"energy_{c}_j" in t.columns
     }
     if {"drive_traction", "battery_out"} <= have:
-        e_out = final_energy_j(t, "battery_out")
+        e_out = final_energy_j(result, "battery_out")
         out["efficiency_battery_to_wheel"] = (
-            final_energy_j(t, "drive_traction") / e_out if e_out > 0 else nan
+            final_energy_j(result, "drive_traction") / e_out if e_out > 0 else nan
         )
     if {"drive_regen", "battery_in"} <= have:
-        braking = final_energy_j(t, "drive_regen") + final_energy_j(t, "brake")
-        out["regen_recovery"] = final_energy_j(t, "battery_in") / braking if braking > 0 else nan
-    losses = {c: final_energy_j(t, c) for c in LOSS_CATEGORIES}
+        braking = final_energy_j(result, "drive_regen") + final_energy_j(result, "brake")
+        out["regen_recovery"] = (
+            final_energy_j(result, "battery_in") / braking if braking > 0 else nan
+        )
+    losses = {c: final_energy_j(result, c) for c in LOSS_CATEGORIES}
     total = sum(losses.values())
     for c, e in losses.items():
         out[f"loss_share_{c}"] = e / total if total > 0 else nan

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .energy import gained
+
 
 def _largest(t, suffix: str, *, increase: bool) -> float:
     """Largest final value over the columns ending in ``suffix`` (``increase``: last minus first)."""
@@ -78,14 +80,10 @@ def slip_energy_shares(result) -> dict[str, float]:
     if any(c not in t.columns for c in need) or len(t) < 2:
         return {}
 
-    def gained(col: str) -> float:
-        x = t[col].to_numpy(dtype=np.float64)
-        return float(x[-1] - x[0])
-
-    e_slip = gained("energy_slip_long_j")
-    e_trac = gained("energy_drive_traction_j")
-    e_regen = gained("energy_drive_regen_j")
-    e_brake = gained("energy_brake_j") if "energy_brake_j" in t.columns else 0.0
+    e_slip = gained(result, "energy_slip_long_j")
+    e_trac = gained(result, "energy_drive_traction_j")
+    e_regen = gained(result, "energy_drive_regen_j")
+    e_brake = gained(result, "energy_brake_j") if "energy_brake_j" in t.columns else 0.0
     out = {
         "slip_long_share_work": e_slip / (e_trac + e_regen + e_brake)
         if e_trac + e_regen + e_brake > 0.0

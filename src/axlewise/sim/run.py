@@ -43,7 +43,9 @@ STOP_NAMES = {
     0: "interrupted",
 }
 CHUNK_S = 60.0  # simulated seconds per compiled call (progress and Ctrl-C in between)
-RECORDER_ROWS = 4096  # rows of the recorder buffer (emptied whenever it fills)
+# rows of the recorder buffer, emptied into the result table whenever it fills (a return to
+# Python per 1 024 rows costs nothing measurable; a bigger buffer is only more memory)
+RECORDER_ROWS = 1024
 
 
 def _spec(model, data: dict, name: str):
@@ -166,7 +168,12 @@ def simulate(
     )
     k.sparams[:] = params_array(veh, sp)
     state, loop, n = k.state, k.loop, veh.n_axles
-    parts: list[np.ndarray] = []
+    # rows expected at the planned speed (the time trigger) plus the distance trigger; the
+    # table grows in place if the run takes longer
+    expected_rows = (
+        k.planned_time_s * simspec.record_rate_hz + rte.length_m / simspec.record_every_m
+    )
+    rec_table = C.ResultTable(n, simspec.record_precision, int(1.1 * expected_rows) + 16)
     build_s = time.perf_counter() - t_build
 
     sid = builtin_id(fn)
@@ -186,7 +193,7 @@ def simulate(
     def flush() -> None:
         rows = int(loop[L_N_REC])
         if rows:
-            parts.append(C.compact(k.rec[:rows], n, simspec.record_precision))
+            rec_table.append(k.rec[:rows])
             loop[L_N_REC] = 0.0
 
     # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
@@ -208,7 +215,7 @@ def simulate(
         code = 0
     wall = time.perf_counter() - t0
     flush()
-    table = C.to_frame(parts, n)
+    table = rec_table.frame()
     n_rec = len(table)
     sim_time = float(table["time_s"].iloc[-1]) if n_rec else 0.0
     meta = {
@@ -241,6 +248,9 @@ def simulate(
         "wall_time_s": wall,
         "build_time_s": build_s,
         "compile_time_s": compile_s,
+        # the loop's float64 running integrals at the first and last row (the table's energy
+        # columns are float32): what the energy metrics read (metrics.gained)
+        "integral_ends": rec_table.integral_ends(),
         "simulated_time_s": sim_time,
         "real_time_factor": sim_time / wall if wall > 0 else float("nan"),
         "versions": _versions(),
