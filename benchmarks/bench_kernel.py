@@ -82,8 +82,12 @@ def child(tree: Path, code: str, env_extra: dict | None = None, timeout: float =
 
 def timed(
     tree: Path, args: list[str], env_extra: dict | None = None, cwd: Path | None = None
-) -> float:
+) -> dict:
+    """Wall time and CPU time (user + system, the command's whole process tree) [s]."""
+    import resource
+
     env = {**os.environ, "PYTHONPATH": str(tree / "src"), **(env_extra or {})}
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     out = subprocess.run(
         [
@@ -99,10 +103,13 @@ def timed(
         cwd=cwd,
     )
     s = time.perf_counter() - t
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     # 3: a run stopped early (the command finished); anything else is a failure, not a time
     if out.returncode not in (0, 3):
         raise RuntimeError(f"{tree}: axlewise {' '.join(args)} failed:\n{out.stderr[-2000:]}")
-    return s
+    # CPU time scatters far less than wall time on a loaded machine (other sessions' processes)
+    return {"wall_s": s, "cpu_s": cpu}
 
 
 def pairs(name: str, ref, cur: Path, fn, repeats: int) -> None:
@@ -129,7 +136,7 @@ def pairs(name: str, ref, cur: Path, fn, repeats: int) -> None:
                 for lab, m in zip(labels[:-1], med, strict=False)
             )
             runs = "; ".join(
-                f"{lab} " + " ".join(f"{x[key]:.0f}" for x in r)
+                f"{lab} " + " ".join(f"{x[key]:.3g}" for x in r)
                 for lab, r in zip(labels, res, strict=True)
             )
             print(f"  {key:22s} {cols}   {ratios}   (runs: {runs})")
@@ -197,7 +204,7 @@ def main() -> None:
             )
         if "run" in args.figures:
 
-            def run(t: Path) -> float:
+            def run(t: Path) -> dict:
                 # a fresh folder each time: the same folder again would resume (nothing to run),
                 # and another tree's results there are refused
                 out = tmp / f"run-{time.time_ns()}"
@@ -216,7 +223,7 @@ def main() -> None:
             )
         if "cold" in args.figures:
 
-            def cold(t: Path) -> float:
+            def cold(t: Path) -> dict:
                 d = Path(tempfile.mkdtemp(prefix="cache-", dir=tmp))
                 # the reference caches next to its sources: remove them; the current tree uses AXLEWISE_CACHE_DIR
                 for p in (t / "src").rglob("*.nb*"):
@@ -234,7 +241,7 @@ def main() -> None:
             )
         if "matrix" in args.figures:
 
-            def matrix(t: Path) -> float:
+            def matrix(t: Path) -> dict:
                 out = tmp / f"matrix-{time.time_ns()}"
                 s = timed(t, ["matrix", "study", "--workers", "2", "--out", str(out)])
                 shutil.rmtree(out, ignore_errors=True)

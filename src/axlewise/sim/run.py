@@ -313,11 +313,23 @@ def _compile_plant_side(k) -> None:
     )
 
 
+def _loop_cached() -> bool:
+    """Whether numba's disk cache holds the loop for today's sources (checked without loading
+    it: the index of cached signatures is empty when the source's stamp no longer matches)."""
+    try:
+        from .kernel import run_loop
+
+        return bool(run_loop._cache._cache_file._load_index())
+    except Exception:  # numba's cache internals moved: load the loop, as before
+        return False
+
+
 def compile_kernel() -> float:
     """Compile the closed-loop kernel, or load it from numba's disk cache; returns seconds.
 
     Called in a parent process before it fans runs out to worker processes, so a cold cache is
-    compiled once and every worker loads it instead of compiling it. With a cold cache the
+    compiled once and every worker loads it instead of compiling it; with a warm cache (compiled
+    before, for the same sources) it returns at once and loads nothing. With a cold cache the
     built-in strategies compile in a second process while this one compiles the plant side
     (the two largest independent parts), then the loop itself is compiled here.
     """
@@ -327,6 +339,10 @@ def compile_kernel() -> float:
 
     t = time.perf_counter()
     marker = _numba.CACHE_DIR / "kernel-compiled" if _numba.CACHE_DIR is not None else None
+    if marker is not None and marker.exists() and _loop_cached():
+        # a warm cache: every worker loads the loop itself; loading it here as well cost the
+        # parent ~0.7 s CPU before any worker started, for nothing
+        return time.perf_counter() - t
     straight, k = _tiny_run()
     if marker is not None and not marker.exists():
         child = mp.get_context("spawn").Process(target=_compile_strategies, daemon=True)
