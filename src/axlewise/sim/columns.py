@@ -193,7 +193,10 @@ class _Block:
     def _new(self, rows: int):
         import mmap
 
-        return mmap.mmap(-1, max(rows * self.k * self.dtype.itemsize, 1), flags=mmap.MAP_PRIVATE)
+        size = max(rows * self.k * self.dtype.itemsize, 1)
+        if hasattr(mmap, "MAP_PRIVATE"):  # POSIX: private, so a fork shares it copy-on-write
+            return mmap.mmap(-1, size, flags=mmap.MAP_PRIVATE)
+        return mmap.mmap(-1, size)  # Windows: anonymous maps take no flags
 
     def _resize(self, rows: int) -> None:
         import numpy as np
