@@ -149,8 +149,9 @@ class SimSpec(Spec):
     time_limit_factor: float = Field(default=2.0, ge=1, le=100, description="see time_max_s [-]")
     record_precision: Literal["mixed", "float64"] = Field(
         default="mixed",
-        description="result columns: running integrals, time, distance and SoC in float64 and the "
-        "rest in float32 ('mixed', half the memory), or all float64",
+        description="result columns: time, distance and SoC in float64, flags int8, the rest "
+        "(running integrals too; their exact ends go with the result) in float32 ('mixed', "
+        "under half the memory), or all float64",
     )
 
     @model_validator(mode="after")
