@@ -19,7 +19,11 @@ from axlewise.jobs import default_folder
 
 # 300 m of gentle curve: a few seconds per run, long enough to be interrupted in the middle
 ROUTE = "s_m,curvature_1pm,grade,speed_limit_kmh\n0,0,0,40\n150,0.002,0.01,40\n300,0,0,40\n"
-LONG_ROUTE = "s_m,curvature_1pm,grade,speed_limit_kmh\n0,0,0,40\n1500,0.002,0.01,40\n3000,0,0,40\n"
+# 30 km at 40 km/h: ~1 s per run at ~2 700x real time (3 km finished all three runs before
+# the interrupt once the loop got 2.7x faster)
+LONG_ROUTE = (
+    "s_m,curvature_1pm,grade,speed_limit_kmh\n0,0,0,40\n15000,0.002,0.01,40\n30000,0,0,40\n"
+)
 
 
 @pytest.fixture
