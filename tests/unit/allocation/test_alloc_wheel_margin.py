@@ -238,6 +238,13 @@ def test_infeasible_branch_is_the_minmax_over_wheels(case):
     q = rows_at(p, u_star, caps)
     x, y, flag = daqp_plm(q, p.force_request_n)
     assert flag >= 1
+    # at u* the feasible set is (nearly) one point, and daqp's absolute tolerances (kN
+    # scaling) let its point sit a few hundredths of a newton outside the rows, which is worth
+    # more than DAQP_ABS_W there (seen: 0.013 W below our exact point): compare only a
+    # daqp point that is inside the rows to 1e-6 relative
+    t = 1e-6 * max(1.0, float(np.max(q.friction_limit_n)))
+    assume(np.all(np.abs(x + y) <= q.friction_limit_n + t))
+    assume(np.all(x <= q.em_force_max_n + t) and np.all(x >= q.em_force_min_n - t))
     j_ref = objective(q, x, y) + float(q.brake_loss_a_w_per_n2 @ y**2)
     assert r.objective_w <= j_ref + 1e-6 * max(abs(j_ref), 1.0) + DAQP_ABS_W
     if u_star > floor(p) * (1 + 1e-6):
