@@ -19,8 +19,8 @@ from axlewise.jobs import default_folder
 
 # 300 m of gentle curve: a few seconds per run, long enough to be interrupted in the middle
 ROUTE = "s_m,curvature_1pm,grade,speed_limit_kmh\n0,0,0,40\n150,0.002,0.01,40\n300,0,0,40\n"
-# 30 km at 40 km/h: ~1 s per run at ~2 700x real time (3 km finished all three runs before
-# the interrupt once the loop got 2.7x faster)
+# 30 km at 40 km/h: ~1 s per run at ~2 700x real time, so the interrupt lands in the middle of
+# a run (3 km took ~0.1 s a run once the loop got 2.7x faster: a race with the 50 ms polling)
 LONG_ROUTE = (
     "s_m,curvature_1pm,grade,speed_limit_kmh\n0,0,0,40\n15000,0.002,0.01,40\n30000,0,0,40\n"
 )
@@ -75,6 +75,9 @@ def test_ctrl_c_during_run_keeps_the_finished_strategies(tmp_path, workers):
         text=True,
         env=env,
         start_new_session=True,
+        # a shell's background job (`pytest ... &`) ignores SIGINT, the child would inherit that
+        # and Python then installs no KeyboardInterrupt handler: the default, as in a terminal
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         deadline = time.monotonic() + 600
