@@ -532,6 +532,7 @@ def test_spiral_matches_quadrature_for_any_curvatures(k0, k1, L, h):
 
 
 @settings(max_examples=30, deadline=None)
+@example(bu=0.5, cu=-0.001953125, cv=0.0, dv=4.5656243033416157e-07, L=91.0, normalized=False)
 @given(
     bu=st.floats(0.5, 1.5),
     cu=st.floats(-2e-3, 2e-3),
@@ -557,7 +558,9 @@ def test_param_poly3_heading_and_curvature_are_consistent_with_the_points(
     )[0]
     assert param_cubic_length(*cuv, p_end) == pytest.approx(length, rel=1e-10)
     g = Geometry(0.0, 0.0, 0.0, 0.3, length, "paramPoly3", (*cuv[0], *cuv[1], p_end))
-    s = np.linspace(0.0, length, 401)
+    # 1601 points: the central difference of the heading errs by ~h^2 k''/6, which reached
+    # 1.07e-5 (> atol) with 401 points on a slowly parameterised curve (bu 0.5, cu -0.00195)
+    s = np.linspace(0.0, length, 1601)
     x, y, hd, k = g.evaluate(s)
     hs = s[1] - s[0]
     dx, dy = np.gradient(x, hs), np.gradient(y, hs)
