@@ -25,6 +25,25 @@ Inlined reference counts (same switch)
     (~10 % of the loop's time went to those calls; docs/model.md §4.13). The generated code
     changes, not what it computes: results are bit-identical.
 
+Inlining without quadratic copies
+    numba inlines an ``inline="always"`` callee by deep-copying its IR twice per call site, one
+    block at a time, and every block refers to the function's scope, which holds every variable:
+    each block's copy copies the whole scope again, so a copy costs blocks x variables. The
+    closed loop inlines ~390 call sites of large callees, and these copies were over half of
+    its cold compile (issue 10, measured). :func:`share_inline_copy_memo` recompiles numba's
+    ``InlineWorker.inline_ir`` with one deepcopy memo per IR copy, so the scope is copied once
+    per copy, as it is shared once in the original IR. The copy is equal to numba's (one scope
+    object instead of equal per-block copies of it; numba asserts they are equal), so the
+    compiled code is the same; if numba's source no longer matches the expected lines the
+    patch is skipped and numba stays as it is (:data:`SHARED_INLINE_MEMO` tells).
+
+Equal compile flags compared once
+    numba's overload templates look their implementations up in a cache keyed by the compile
+    flags, and ``TargetConfig.__eq__`` rebuilds two dicts of all ~30 options per comparison:
+    ~330 000 comparisons, ~15 % of the closed loop's cold compile. :func:`fast_flags_equality`
+    answers "equal" at once when both hold the same explicitly set values (then every option
+    is equal), and falls back to numba's full comparison otherwise.
+
 A disk cache that cannot go stale
     numba checks a cached function against its own source file only, so a change in a function
     it calls from another module leaves a stale machine-code copy in use. axlewise therefore
@@ -45,6 +64,8 @@ from pathlib import Path
 
 #: True when numba's reference counts are plain (non-atomic) updates in this process
 NON_ATOMIC_REFCOUNT = False
+#: True when numba's inliner copies a callee's IR with one memo per copy (see the module doc)
+SHARED_INLINE_MEMO = False
 #: folder of numba's disk cache in this process (None: numba's default, next to the sources)
 CACHE_DIR: Path | None = None
 KEEP_CACHES = 4  # most recent cache folders kept (other versions or checkouts in use)
@@ -97,6 +118,73 @@ def configure() -> bool:
     nrtdynmod._define_nrt_decref = _inlinable(nrtdynmod._define_nrt_decref)
     NON_ATOMIC_REFCOUNT = True
     return NON_ATOMIC_REFCOUNT
+
+
+# numba's nested copy_ir, as it reads in InlineWorker.inline_ir after dedenting the method
+_COPY_IR_OLD = """\
+        kernel_copy.blocks = {}
+        for block_label, block in the_ir.blocks.items():
+            new_block = copy.deepcopy(the_ir.blocks[block_label])
+"""
+_COPY_IR_NEW = """\
+        kernel_copy.blocks = {}
+        memo = {}  # axlewise: one memo per IR copy, so the shared scope is copied once
+        for block_label, block in the_ir.blocks.items():
+            new_block = copy.deepcopy(the_ir.blocks[block_label], memo)
+"""
+
+
+def share_inline_copy_memo() -> bool:
+    """Recompile numba's ``InlineWorker.inline_ir`` so one IR copy uses one deepcopy memo.
+
+    Returns whether the patch is active; a numba whose source differs is left unpatched.
+    """
+    global SHARED_INLINE_MEMO
+    if SHARED_INLINE_MEMO:
+        return True
+    import inspect
+    import textwrap
+
+    try:
+        from numba.core import inline_closurecall as icc
+
+        method = icc.InlineWorker.inline_ir
+        src = textwrap.dedent(inspect.getsource(method))
+        filename = inspect.getsourcefile(method) or "<numba>"
+    except (ImportError, AttributeError, OSError, TypeError):  # pragma: no cover
+        return False
+    if src.count(_COPY_IR_OLD) != 1:  # pragma: no cover - another numba: keep its own
+        return False
+    namespace: dict = {}
+    exec(
+        compile(src.replace(_COPY_IR_OLD, _COPY_IR_NEW), filename, "exec"), icc.__dict__, namespace
+    )
+    patched = namespace[method.__name__]
+    patched.__wrapped__ = method
+    icc.InlineWorker.inline_ir = patched
+    SHARED_INLINE_MEMO = True
+    return True
+
+
+def fast_flags_equality() -> bool:
+    """Give numba's ``TargetConfig.__eq__`` a fast path for equal explicit values (module doc)."""
+    try:
+        from numba.core.targetconfig import TargetConfig
+    except ImportError:  # pragma: no cover
+        return False
+    full = TargetConfig.__eq__
+    if getattr(full, "_axlewise", False):
+        return True
+
+    def __eq__(self, other):
+        if self is other or (type(self) is type(other) and self._values == other._values):
+            return True
+        return full(self, other)
+
+    __eq__._axlewise = True
+    __eq__.__wrapped__ = full
+    TargetConfig.__eq__ = __eq__  # assigned after class creation: __hash__ stays numba's
+    return True
 
 
 #: the layers above the loop (results, metrics, figures, report, sweeps, CLI): compiled code never
@@ -171,3 +259,5 @@ def _prune(current: Path) -> None:
 
 configure_cache()
 configure()
+share_inline_copy_memo()
+fast_flags_equality()

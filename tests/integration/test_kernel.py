@@ -24,8 +24,30 @@ def test_builtin_ids_follow_identity():
 
 @njit(cache=True)
 def _plm_copy(prob, request_n, time_s, params, state, out):
-    # a third-party strategy: not one of the built-in functions, so it takes the plugin loop
+    # a third-party strategy: not one of the built-in functions; the cached loop calls it
+    # through its address like any built-in
     return plm(prob, request_n, time_s, params, state, out)
+
+
+@njit
+def _returns_float(prob, request_n, time_s, params, state, out):
+    return 0.5
+
+
+@njit
+def _does_not_type(prob, request_n, time_s, params, state, out):
+    return prob.no_such_field[0]
+
+
+@njit
+def _raises(prob, request_n, time_s, params, state, out):
+    if time_s >= 0.0:
+        raise ValueError("raised inside the strategy")
+    return 0
+
+
+def _python_strategy(prob, request_n, time_s, params, state, out):
+    return 0
 
 
 @pytest.mark.slow
@@ -38,8 +60,51 @@ def test_plugin_strategy_runs_and_equals_the_builtin():
         STRATEGIES.pop("plm-plugin-test")
     assert b.metadata["strategy"] == "plm-plugin-test"
     assert b.stop_reason == a.stop_reason == "distance"
-    # same compiled arithmetic through the other loop: the same table, bit for bit
+    # same compiled arithmetic through another address: the same table, bit for bit
     assert a.table.equals(b.table)
+
+
+@pytest.mark.parametrize(
+    "fn, words",
+    [
+        (_returns_float, "returns an integer status code, this one float64"),
+        (_does_not_type, "does not compile for the shared signature"),
+        (_python_strategy, "must be a numba @njit function"),
+    ],
+)
+def test_a_strategy_that_cannot_serve_is_one_input_error(fn, words):
+    from axlewise.errors import InputError
+
+    register_strategy("bad-plugin-test", fn)
+    try:
+        with pytest.raises(InputError, match=words) as err:
+            aw.simulate("rigid-4x4", "circle-200m", "bad-plugin-test", mu=0.8)
+    finally:
+        STRATEGIES.pop("bad-plugin-test")
+    assert "bad-plugin-test" in str(err.value)
+
+
+def test_an_exception_inside_the_strategy_reaches_the_caller():
+    # the indirect call propagates numba's exception status like a direct call
+    register_strategy("raising-plugin-test", _raises)
+    try:
+        with pytest.raises(ValueError, match="raised inside the strategy"):
+            aw.simulate("rigid-4x4", "circle-200m", "raising-plugin-test", mu=0.8)
+    finally:
+        STRATEGIES.pop("raising-plugin-test")
+
+
+def test_compile_jobs_are_shared_by_cost():
+    from axlewise.sim.run import COMPILE_COST_S, _share
+
+    jobs = ["loop", "efu", "plm", "ilplm"]
+    groups = _share(jobs, 2)
+    assert sorted(j for g in groups for j in g) == sorted(jobs)
+    assert groups[0] == ["loop"]  # the dearest alone, the three strategies together
+    cost = [sum(COMPILE_COST_S[j] for j in g) for g in groups]
+    assert max(cost) == COMPILE_COST_S["loop"]
+    assert _share(jobs, 1) == [sorted(jobs, key=lambda j: -COMPILE_COST_S[j])]
+    assert len(_share(["efu"], 2)) == 1  # no empty group
 
 
 def test_recorder_flushes_keep_every_row(monkeypatch):

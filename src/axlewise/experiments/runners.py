@@ -285,7 +285,8 @@ def run_experiment(
             state.phase = "compiling"
             if progress is not None:
                 progress(state)
-            compile_kernel()  # once here, before any run; pool workers load it from numba's disk cache
+            # once here, before any run; pool workers load it from numba's disk cache
+            compile_kernel(sorted({r.strategy for r in pending}))
             state.phase = "running"
             if n <= 1:
                 _run_inline(pending, out, record, state, progress, km_of, finished_km)

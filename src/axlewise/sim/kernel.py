@@ -98,7 +98,7 @@ from ..control.allocation.build import (
     fill_problem,
     split_axle_brake,
 )
-from ..control.allocation.dispatch import allocate_builtin
+from ..control.allocation.dispatch import call_strategy
 from ..control.allocation.margin import COL_LEVEL, wheel_row_n
 from ..control.allocation.problem import (
     SUM_DELIVERED_N,
@@ -160,7 +160,6 @@ from ._recorder import record_row
 # functions (same source, same arithmetic, bit-identical results) save the reference counting
 # of every array argument at each call (issue 10).
 _fill_problem = njit(inline="always")(getattr(fill_problem, "py_func", fill_problem))
-_allocate_builtin = njit(inline="always")(getattr(allocate_builtin, "py_func", allocate_builtin))
 
 
 class _NoAliasCompiler(Compiler):
@@ -806,7 +805,7 @@ def run_loop(
     ctrl,
     prob,
     aout,
-    strategy_id,
+    strategy_address,
     sparams,
     sstate,
     state,
@@ -817,9 +816,10 @@ def run_loop(
     rec,
     t_chunk_end_s,
 ):
-    """Advance the closed loop with built-in strategy ``strategy_id`` until ``t_chunk_end_s``.
+    """Advance the closed loop with the strategy at ``strategy_address`` until ``t_chunk_end_s``.
 
-    Cached to disk: the strategy is chosen by an integer (:mod:`~axlewise.control.allocation.dispatch`).
+    Cached to disk once for every strategy: the strategy is called through the address of its
+    own compiled code (:mod:`~axlewise.control.allocation.dispatch`).
     Returns a stop code, ``STOP_FLUSH`` (recorder full: empty it and call again) or ``STOP_NONE``
     (the chunk ended without a stop).
     """
@@ -834,52 +834,9 @@ def run_loop(
             f_sat = _controller_request(
                 route, tables, ctrl, prob, state, loop, axle_state, fz, fy, speeds
             )
-            status = _allocate_builtin(
-                strategy_id, prob, f_sat, loop[L_TIME], sparams, sstate, aout
+            status = call_strategy(
+                strategy_address, prob, f_sat, loop[L_TIME], sparams, sstate, aout
             )
-            _controller_commands(
-                status, route, tables, ctrl, prob, aout, state, loop, axle_state, speeds
-            )
-        code = _step(route, p, tables, ctrl, state, inputs, pout, loop, axle_state, rec)
-        if code != STOP_NONE:
-            return code
-    return STOP_NONE
-
-
-# the same loop for a third-party strategy passed as a compiled function: numba cannot cache a
-# function taking a function argument, so this one is compiled once per process and strategy
-@njit(error_model="numpy")
-def run_loop_plugin(
-    route,
-    p,
-    tables,
-    ctrl,
-    prob,
-    aout,
-    strategy,
-    sparams,
-    sstate,
-    state,
-    inputs,
-    pout,
-    loop,
-    axle_state,
-    rec,
-    t_chunk_end_s,
-):
-    """:func:`run_loop` for a strategy given as a compiled function (not cached)."""
-    n = p.n_axles
-    dt = ctrl.dt_s
-    fz = np.zeros(n)
-    fy = np.zeros(n)
-    speeds = np.zeros(n)
-    every = ctrl.controller_every
-    while loop[L_TIME] < t_chunk_end_s - 0.5 * dt:
-        if int(loop[L_STEP]) % every == 0:
-            f_sat = _controller_request(
-                route, tables, ctrl, prob, state, loop, axle_state, fz, fy, speeds
-            )
-            status = strategy(prob, f_sat, loop[L_TIME], sparams, sstate, aout)
             _controller_commands(
                 status, route, tables, ctrl, prob, aout, state, loop, axle_state, speeds
             )

@@ -28,7 +28,7 @@ from ..specs.loader import (
 from ..specs.params import apply_parameter_set, apply_parameter_set_driver
 from . import columns as C
 from .build import build_kernel_inputs
-from .kernel import STOP_FLUSH, STOP_NONE, check_no_alias, run_loop, run_loop_plugin
+from .kernel import STOP_FLUSH, STOP_NONE, check_no_alias, run_loop
 
 STOP_NAMES = {
     1: "distance",
@@ -135,7 +135,7 @@ def simulate(
         Also when the run stops early (rollover, stall, ...): ``metadata['stop_reason']``.
     """
     from ..control.allocation import get_strategy
-    from ..control.allocation.dispatch import NO_BUILTIN_ID, builtin_id
+    from ..control.allocation.dispatch import strategy_address
     from ..control.allocation.params import (
         params_array,
         resolve_strategy_params,
@@ -176,17 +176,16 @@ def simulate(
     rec_table = C.ResultTable(n, simspec.record_precision, int(1.1 * expected_rows) + 16)
     build_s = time.perf_counter() - t_build
 
-    sid = builtin_id(fn)
-    check_no_alias(*k.head, sid, *k.tail, 0.0)  # run_loop's noalias arguments
+    # the strategy's own code, compiled or loaded from the cache (built-in or plug-in alike);
+    # the cached loop calls it through its address
+    t_c = time.perf_counter()
+    address = strategy_address(fn, strategy_arg_types(k), strategy)
+    compile_s = time.perf_counter() - t_c
+    check_no_alias(*k.head, address, *k.tail, 0.0)  # run_loop's noalias arguments
 
     def advance(t_end_s: float) -> int:
-        # built-in strategies run in the cached kernel; a third-party strategy specialises the
-        # uncached plugin loop on its function (compiled once per process and strategy)
         while True:
-            if sid != NO_BUILTIN_ID:
-                code = run_loop(*k.head, sid, *k.tail, t_end_s)
-            else:
-                code = run_loop_plugin(*k.head, fn, *k.tail, t_end_s)
+            code = run_loop(*k.head, address, *k.tail, t_end_s)
             if code != STOP_FLUSH:
                 return code
             flush()
@@ -200,7 +199,7 @@ def simulate(
     # compile (or load from the cache) with a zero-length chunk, so the timing below is the run's
     t_c = time.perf_counter()
     advance(0.0)
-    compile_s = time.perf_counter() - t_c
+    compile_s += time.perf_counter() - t_c
     t0 = time.perf_counter()
     code = STOP_NONE
     t_end = 0.0
@@ -271,90 +270,134 @@ def _tiny_run():
     )
 
 
-def _compile_strategies() -> None:
-    """Compile the built-in strategies' dispatcher for the kernel's types (a child's share)."""
+def strategy_arg_types(k) -> tuple:
+    """numba types of a strategy's arguments as the kernel passes them (``k``: kernel inputs)."""
     from numba import typeof, types
 
-    from ..control.allocation.dispatch import allocate_builtin
+    return (
+        typeof(k.prob),
+        types.float64,
+        types.float64,
+        typeof(k.sparams),
+        typeof(k.sstate),
+        typeof(k.aout),
+    )
+
+
+def _loop_signature(k) -> tuple:
+    from numba import typeof, types
+
+    return (
+        tuple(typeof(a) for a in k.head)
+        + (types.int64,)
+        + tuple(typeof(a) for a in k.tail)
+        + (types.float64,)
+    )
+
+
+#: rough cold-compile cost of each job [s] (2-core reference machine, callees included), for
+#: sharing the jobs between processes; anything else (a plug-in) counts as 3 s
+COMPILE_COST_S = {
+    "loop": 25.0,
+    "efu": 2.0,
+    "plm": 6.5,
+    "ilplm": 9.0,
+    "ilplm-exact": 3.0,
+    "ilplm-study": 3.0,
+    "plm-margin": 7.0,
+    "plm-weighted": 5.0,
+    "ilplm-margin": 5.0,
+}
+
+
+def _compile_jobs(jobs: list[str]) -> None:
+    """Compile (or load) the loop and the named strategies for the kernel's types, in order."""
+    from ..control.allocation import get_strategy
+    from ..control.allocation.dispatch import strategy_address
 
     _, k = _tiny_run()
-    allocate_builtin.compile(
-        (
-            types.int64,
-            typeof(k.prob),
-            types.float64,
-            types.float64,
-            typeof(k.sparams),
-            typeof(k.sstate),
-            typeof(k.aout),
-        )
-    )
+    for job in jobs:
+        if job == "loop":
+            run_loop.compile(_loop_signature(k))  # record_row is compiled with it
+        else:
+            strategy_address(get_strategy(job), strategy_arg_types(k), job)
 
 
-def _compile_plant_side(k) -> None:
-    """Compile the kernel's other separately cached callees (the parent's share)."""
-    from numba import typeof, types
+def _compile_jobs_child(jobs: list[str]) -> None:
+    # a spawned share: any failure (a plug-in that does not compile, ...) is reported by the
+    # parent, which compiles this share again itself
+    import sys
 
-    from ._recorder import record_row
-
-    # plant_step, the tyre, fill_problem and the strategies' dispatch are inlined into the loop
-    t = typeof
-    record_row.compile(
-        (
-            t(k.rec),
-            types.int64,
-            t(k.plant),
-            t(k.tables),
-            t(k.ctrl),
-            t(k.state),
-            t(k.pout),
-            t(k.loop),
-            t(k.axle_state),
-        )
-    )
-
-
-def _loop_cached() -> bool:
-    """Whether numba's disk cache holds the loop for today's sources (checked without loading
-    it: the index of cached signatures is empty when the source's stamp no longer matches)."""
     try:
-        from .kernel import run_loop
+        _compile_jobs(jobs)
+    except BaseException:
+        sys.exit(1)
 
-        return bool(run_loop._cache._cache_file._load_index())
-    except Exception:  # numba's cache internals moved: load the loop, as before
+
+def _cached(dispatcher) -> bool:
+    """Whether numba's disk cache holds ``dispatcher`` for today's sources, checked without
+    loading it (the index of cached signatures is empty when the source's stamp no longer
+    matches); False when the function is not disk-cached."""
+    try:
+        cache = dispatcher._cache
+        return bool(cache._cache_file._load_index())
+    except Exception:  # no disk cache, or numba's cache internals moved: compile (or load)
         return False
 
 
-def compile_kernel() -> float:
-    """Compile the closed-loop kernel, or load it from numba's disk cache; returns seconds.
+def _share(jobs: list[str], n: int) -> list[list[str]]:
+    """Jobs in ``n`` groups of similar cost (longest first, each to the cheapest group)."""
+    groups: list[list[str]] = [[] for _ in range(n)]
+    cost = [0.0] * n
+    for job in sorted(jobs, key=lambda j: -COMPILE_COST_S.get(j, 3.0)):
+        i = cost.index(min(cost))
+        groups[i].append(job)
+        cost[i] += COMPILE_COST_S.get(job, 3.0)
+    return [g for g in groups if g]
 
-    Called in a parent process before it fans runs out to worker processes, so a cold cache is
-    compiled once and every worker loads it instead of compiling it; with a warm cache (compiled
-    before, for the same sources) it returns at once and loads nothing. With a cold cache the
-    built-in strategies compile in a second process while this one compiles the plant side
-    (the two largest independent parts), then the loop itself is compiled here.
+
+def compile_kernel(strategies: Iterable[str] | None = None) -> float:
+    """Compile the closed-loop kernel and strategies, or find them in numba's disk cache.
+
+    Returns seconds. ``strategies``: registered names (default: the built-ins). Called in a
+    parent process before it fans runs out to worker processes, so a cold cache is compiled
+    once and every worker loads the code instead of compiling it; with a warm cache it returns
+    at once and loads nothing. The loop does not depend on the strategies when it is compiled
+    (:mod:`~axlewise.control.allocation.dispatch`), so on a cold cache the loop and the
+    strategies not yet cached are shared out between this process and spawned ones, one per
+    core. A strategy that is not disk-cached (a plug-in compiled without ``cache=True``) is
+    compiled here only to check it; every worker compiles it again.
     """
     import multiprocessing as mp
+    import os
 
-    from .. import _numba
+    from ..control.allocation import get_strategy
+    from ..control.allocation.registry import BUILTIN_NAMES, PLUGIN_MODULES
 
     t = time.perf_counter()
-    marker = _numba.CACHE_DIR / "kernel-compiled" if _numba.CACHE_DIR is not None else None
-    if marker is not None and marker.exists() and _loop_cached():
-        # a warm cache: every worker loads the loop itself; loading it here as well cost the
-        # parent ~0.7 s CPU before any worker started, for nothing
+    names = list(dict.fromkeys(BUILTIN_NAMES if strategies is None else strategies))
+    jobs = [] if _cached(run_loop) else ["loop"]
+    jobs += [nm for nm in names if not _cached(get_strategy(nm))]
+    if not jobs:
         return time.perf_counter() - t
-    straight, k = _tiny_run()
-    if marker is not None and not marker.exists():
-        child = mp.get_context("spawn").Process(target=_compile_strategies, daemon=True)
-        child.start()
-        try:
-            _compile_plant_side(k)
-        finally:
-            child.join()
-    simulate("rigid-4x4", straight, "plm", overrides={"sim.time_max_s": 0.05})
-    if marker is not None:
-        marker.touch()
+    # a strategy registered in this process only (not built in, not an entry point) is unknown
+    # to a spawned process: compiled here
+    local = [j for j in jobs if j != "loop" and j not in BUILTIN_NAMES and j not in PLUGIN_MODULES]
+    shared = [j for j in jobs if j not in local]
+    groups = _share(shared, max(1, min(len(shared), os.cpu_count() or 1))) if shared else [[]]
+    groups[0] += local
+    ctx = mp.get_context("spawn")
+    children = [ctx.Process(target=_compile_jobs_child, args=(g,), daemon=True) for g in groups[1:]]
+    for c in children:
+        c.start()
+    try:
+        _compile_jobs(groups[0])
+    finally:
+        for c in children:
+            c.join()
+    for c, g in zip(children, groups[1:], strict=True):
+        if c.exitcode != 0:  # a child failed (or was killed): compile its share here
+            _compile_jobs(g)
     return time.perf_counter() - t
 
 
