@@ -37,6 +37,14 @@ Inlining without quadratic copies
     compiled code is the same; if numba's source no longer matches the expected lines the
     patch is skipped and numba stays as it is (:data:`SHARED_INLINE_MEMO` tells).
 
+One front end per inlined function
+    For every call site of an ``inline="always"`` function numba runs the whole untyped front
+    end (bytecode to IR, its passes, and the inlining inside the callee again) afresh, although
+    the result is the same each time and is only read: ``inline_ir`` copies it before it
+    changes anything. :func:`reuse_inline_front_end` keeps the result per function and compile
+    context (flags, locals, typing and target contexts) for the process, so each function's
+    front end runs once; the call site gets the same copy of the same IR as before.
+
 Equal compile flags compared once
     numba's overload templates look their implementations up in a cache keyed by the compile
     flags, and ``TargetConfig.__eq__`` rebuilds two dicts of all ~30 options per comparison:
@@ -166,6 +174,51 @@ def share_inline_copy_memo() -> bool:
     return True
 
 
+#: True when numba's inliner reuses a function's front-end IR (see the module doc)
+REUSED_INLINE_FRONT_END = False
+_FRONT_ENDS: dict = {}  # (function, contexts, flags, locals) -> untyped IR, read only
+
+
+def reuse_inline_front_end() -> bool:
+    """Memoise the front end of ``InlineWorker.inline_function`` per function (module doc)."""
+    global REUSED_INLINE_FRONT_END
+    if REUSED_INLINE_FRONT_END:
+        return True
+    try:
+        from numba.core import inline_closurecall as icc
+
+        original = icc.InlineWorker.inline_function
+        icc.InlineWorker.run_untyped_passes  # noqa: B018 - the method it relies on
+    except (ImportError, AttributeError):  # pragma: no cover
+        return False
+
+    def inline_function(self, caller_ir, block, i, function, arg_typs=None):
+        if self.flags is None or arg_typs is not None:
+            return original(self, caller_ir, block, i, function, arg_typs)
+        try:
+            self.flags.enable_ssa = False  # what run_untyped_passes sets, hit or miss
+            key = (
+                function,
+                id(self.typingctx),
+                id(self.targetctx),
+                type(self.pipeline),
+                # (some option values are unhashable; their reprs name every field)
+                repr(sorted(self.flags.values().items())),
+                repr(sorted((self.locals or {}).items())),
+            )
+        except Exception:  # flags or locals that do not sort or show: numba's own path
+            return original(self, caller_ir, block, i, function, arg_typs)
+        callee_ir = _FRONT_ENDS.get(key)
+        if callee_ir is None:
+            callee_ir = _FRONT_ENDS[key] = self.run_untyped_passes(function)
+        return self.inline_ir(caller_ir, block, i, callee_ir, function.__code__.co_freevars)
+
+    inline_function.__wrapped__ = original
+    icc.InlineWorker.inline_function = inline_function
+    REUSED_INLINE_FRONT_END = True
+    return True
+
+
 def fast_flags_equality() -> bool:
     """Give numba's ``TargetConfig.__eq__`` a fast path for equal explicit values (module doc)."""
     try:
@@ -260,4 +313,5 @@ def _prune(current: Path) -> None:
 configure_cache()
 configure()
 share_inline_copy_memo()
+reuse_inline_front_end()
 fast_flags_equality()
