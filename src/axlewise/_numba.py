@@ -43,14 +43,27 @@ One front end per inlined function
     the result is the same each time and is only read: ``inline_ir`` copies it before it
     changes anything. :func:`reuse_inline_front_end` keeps the result per function and compile
     context (flags, locals, typing and target contexts) for the process, so each function's
-    front end runs once; the call site gets the same copy of the same IR as before.
+    front end runs once; the call site gets the same copy of the same IR as before. Its only
+    caller (numba's ``InlineInlinables``) drops the second, unchanged copy of the callee that
+    ``inline_ir`` returns, so that copy is not made.
+
+SSA rewrites of the blocks that hold the variable
+    numba rebuilds SSA form one multiply-assigned variable at a time, and each of them walks
+    every statement of the function twice; after the closed loop's inlining that is ~260
+    variables x ~8 000 statements, ~18 % of its cold compile. :func:`sparse_ssa_rewrites`
+    indexes once which blocks mention each variable and rewrites only those; every other
+    block is passed on as it is, which is all numba's handlers do with a block that neither
+    defines nor uses the variable. The phi nodes, the fresh names and their order are the
+    same (tests/unit/sim/test_numba_patches.py compares the IR).
 
 Equal compile flags compared once
     numba's overload templates look their implementations up in a cache keyed by the compile
     flags, and ``TargetConfig.__eq__`` rebuilds two dicts of all ~30 options per comparison:
     ~330 000 comparisons, ~15 % of the closed loop's cold compile. :func:`fast_flags_equality`
     answers "equal" at once when both hold the same explicitly set values (then every option
-    is equal), and falls back to numba's full comparison otherwise.
+    is equal), and falls back to numba's full comparison otherwise. numba's hash of the flags
+    is a hash of the sorted option *names* (sorting a dict sorts its keys), the same for every
+    flags object of a class: it is computed once per class.
 
 A disk cache that cannot go stale
     numba checks a cached function against its own source file only, so a change in a function
@@ -141,6 +154,10 @@ _COPY_IR_NEW = """\
             new_block = copy.deepcopy(the_ir.blocks[block_label], memo)
 """
 
+# the second copy inline_ir makes, returned for callers that need the callee's IR unchanged
+_KEEP_ORIGINAL = "    callee_ir_original = copy_ir(callee_ir)\n"
+_NO_ORIGINAL = "    callee_ir_original = None  # axlewise: the caller drops it\n"
+
 
 def share_inline_copy_memo() -> bool:
     """Recompile numba's ``InlineWorker.inline_ir`` so one IR copy uses one deepcopy memo.
@@ -157,19 +174,27 @@ def share_inline_copy_memo() -> bool:
         from numba.core import inline_closurecall as icc
 
         method = icc.InlineWorker.inline_ir
-        src = textwrap.dedent(inspect.getsource(method))
+        lines, first = inspect.getsourcelines(method)
+        # blank lines in front keep numba's line numbers in tracebacks
+        src = "\n" * (first - 1) + textwrap.dedent("".join(lines))
         filename = inspect.getsourcefile(method) or "<numba>"
     except (ImportError, AttributeError, OSError, TypeError):  # pragma: no cover
         return False
     if src.count(_COPY_IR_OLD) != 1:  # pragma: no cover - another numba: keep its own
         return False
-    namespace: dict = {}
-    exec(
-        compile(src.replace(_COPY_IR_OLD, _COPY_IR_NEW), filename, "exec"), icc.__dict__, namespace
-    )
-    patched = namespace[method.__name__]
-    patched.__wrapped__ = method
-    icc.InlineWorker.inline_ir = patched
+    src = src.replace(_COPY_IR_OLD, _COPY_IR_NEW)
+
+    def build(source):
+        namespace: dict = {}
+        exec(compile(source, filename, "exec"), icc.__dict__, namespace)
+        fn = namespace[method.__name__]
+        fn.__wrapped__ = method
+        return fn
+
+    icc.InlineWorker.inline_ir = build(src)
+    if src.count(_KEEP_ORIGINAL) == 1:
+        # for reuse_inline_front_end's inline_function, whose caller drops the unmutated copy
+        icc.InlineWorker._inline_ir_no_original = build(src.replace(_KEEP_ORIGINAL, _NO_ORIGINAL))
     SHARED_INLINE_MEMO = True
     return True
 
@@ -211,11 +236,66 @@ def reuse_inline_front_end() -> bool:
         callee_ir = _FRONT_ENDS.get(key)
         if callee_ir is None:
             callee_ir = _FRONT_ENDS[key] = self.run_untyped_passes(function)
-        return self.inline_ir(caller_ir, block, i, callee_ir, function.__code__.co_freevars)
+        # numba's InlineInlinables, the only caller, keeps the new blocks and drops the rest
+        inline_ir = getattr(type(self), "_inline_ir_no_original", None) or type(self).inline_ir
+        return inline_ir(self, caller_ir, block, i, callee_ir, function.__code__.co_freevars)
 
     inline_function.__wrapped__ = original
     icc.InlineWorker.inline_function = inline_function
     REUSED_INLINE_FRONT_END = True
+    return True
+
+
+#: True when numba's SSA reconstruction rewrites only the blocks that mention a variable
+SPARSE_SSA = False
+_SSA_OCCURS: list = []  # per _run_ssa in progress: variable name -> labels of its blocks
+
+
+def sparse_ssa_rewrites() -> bool:
+    """Let numba's SSA reconstruction skip blocks without the variable (module doc)."""
+    global SPARSE_SSA
+    if SPARSE_SSA:
+        return True
+    try:
+        from numba.core import ir, ssa
+
+        run_ssa, rewrite = ssa._run_ssa, ssa._run_block_rewrite
+        handlers = (ssa._FreshVarHandler, ssa._FixSSAVars)
+    except (ImportError, AttributeError):  # pragma: no cover - another numba
+        return False
+
+    def _run_ssa(blocks):
+        occurs: dict = {}
+        for label, blk in blocks.items():
+            for stmt in blk.body:
+                for var in stmt.list_vars():
+                    occurs.setdefault(var.name, set()).add(label)
+        _SSA_OCCURS.append(occurs)
+        try:
+            return run_ssa(blocks)
+        finally:
+            _SSA_OCCURS.pop()
+
+    def _run_block_rewrite(blocks, states, handler):
+        varname = states.get("varname")
+        if not _SSA_OCCURS or varname is None or type(handler) not in handlers:
+            return rewrite(blocks, states, handler)
+        labels = _SSA_OCCURS[-1].get(varname, ())
+        newblocks = {}
+        for label, blk in blocks.items():
+            if label in labels:
+                newblocks.update(rewrite({label: blk}, states, handler))
+            else:  # what the handlers make of a block without the variable
+                newblk = ir.Block(scope=blk.scope, loc=blk.loc)
+                newblk.body = list(blk.body)
+                newblocks[label] = newblk
+        return newblocks
+
+    _run_ssa.__wrapped__ = run_ssa
+    _run_block_rewrite.__wrapped__ = rewrite
+    ssa._run_ssa = _run_ssa
+    ssa._run_block_rewrite = _run_block_rewrite
+    SPARSE_SSA = True
     return True
 
 
@@ -234,9 +314,22 @@ def fast_flags_equality() -> bool:
             return True
         return full(self, other)
 
+    # numba's hash is hash(tuple(sorted(self.values()))), and sorting a dict sorts its keys:
+    # the option names, fixed per class. The same number, without building the dict each time.
+    hashes: dict = {}
+
+    def __hash__(self):
+        cls = type(self)
+        h = hashes.get(cls)
+        if h is None:
+            h = hashes[cls] = hash(tuple(sorted(self.values())))
+        return h
+
     __eq__._axlewise = True
     __eq__.__wrapped__ = full
-    TargetConfig.__eq__ = __eq__  # assigned after class creation: __hash__ stays numba's
+    __hash__.__wrapped__ = TargetConfig.__hash__
+    TargetConfig.__eq__ = __eq__
+    TargetConfig.__hash__ = __hash__
     return True
 
 
@@ -314,4 +407,5 @@ configure_cache()
 configure()
 share_inline_copy_memo()
 reuse_inline_front_end()
+sparse_ssa_rewrites()
 fast_flags_equality()

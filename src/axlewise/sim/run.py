@@ -258,16 +258,31 @@ def simulate(
     return SimulationResult(table, meta)
 
 
-def _tiny_run():
-    """Vehicle and kernel inputs of a 10 m straight: the kernel's argument types, nothing more."""
+def _tiny_run(types_only: bool = False):
+    """Vehicle and kernel inputs of a 10 m straight: the kernel's argument types, nothing more.
+
+    ``types_only``: the machines' loss fits are zeros instead of being computed, so nothing is
+    compiled for them (~2.5 s on a cold cache): the same types, values of no use for a run.
+    """
+    from ..powertrain import tables
     from ..road import Route
 
     veh, simspec, drvspec = resolve_specs("rigid-4x4", {"sim.time_max_s": 0.05})
     s = np.array([0.0, 10.0])
     straight = Route("compile", s, np.zeros(2), np.zeros(2), np.zeros(2), np.full(2, 10.0))
-    return straight, build_kernel_inputs(
-        veh, straight, simspec, drvspec, recorder_rows=RECORDER_ROWS
-    )
+    if not types_only:
+        return straight, build_kernel_inputs(
+            veh, straight, simspec, drvspec, recorder_rows=RECORDER_ROWS
+        )
+    fit, off = tables._drive_fit_array, tables._off_array
+    tables._drive_fit_array = lambda *a: np.zeros((a[-2].size, 6))
+    tables._off_array = lambda *a: np.zeros(a[-2].size)
+    try:
+        return straight, build_kernel_inputs(
+            veh, straight, simspec, drvspec, recorder_rows=RECORDER_ROWS
+        )
+    finally:
+        tables._drive_fit_array, tables._off_array = fit, off
 
 
 def strategy_arg_types(k) -> tuple:
@@ -310,12 +325,16 @@ COMPILE_COST_S = {
 }
 
 
-def _compile_jobs(jobs: list[str]) -> None:
-    """Compile (or load) the loop and the named strategies for the kernel's types, in order."""
+def _compile_jobs(jobs: list[str], types_only: bool = False) -> None:
+    """Compile (or load) the loop and the named strategies for the kernel's types, in order.
+
+    ``types_only``: take the types from a build that compiles nothing for the machines' loss
+    fits (another process compiles those for the runs).
+    """
     from ..control.allocation import get_strategy
     from ..control.allocation.dispatch import strategy_address
 
-    _, k = _tiny_run()
+    _, k = _tiny_run(types_only)
     for job in jobs:
         if job == "loop":
             run_loop.compile(_loop_signature(k))  # record_row is compiled with it
@@ -391,7 +410,9 @@ def compile_kernel(strategies: Iterable[str] | None = None) -> float:
     for c in children:
         c.start()
     try:
-        _compile_jobs(groups[0])
+        # with a spawned share (whose full build compiles the loss fits for the runs), this
+        # process only needs the kernel's types before it compiles its own share
+        _compile_jobs(groups[0], types_only=bool(children))
     finally:
         for c in children:
             c.join()
