@@ -123,7 +123,9 @@ def test_run_documents_its_default_mu():
 def test_a_bad_option_exits_2_before_any_progress(args, monkeypatch):
     import axlewise.sim as sim
 
-    monkeypatch.setattr(sim, "compile_kernel", lambda *a, **k: pytest.fail("compiled before validating"))
+    monkeypatch.setattr(
+        sim, "compile_kernel", lambda *a, **k: pytest.fail("compiled before validating")
+    )
     monkeypatch.setattr(sim, "simulate", lambda *a, **k: pytest.fail("simulated before validating"))
     res = CliRunner().invoke(cli.app, args)
     assert res.exit_code == 2, res.output

@@ -191,7 +191,9 @@ def test_run_checks_sim_overrides_before_anything_runs(tmp_path, capsys, monkeyp
     import axlewise.sim as sim
 
     # nothing may compile or simulate before the bad value is reported
-    monkeypatch.setattr(sim, "compile_kernel", lambda *a, **k: pytest.fail("compiled before validating"))
+    monkeypatch.setattr(
+        sim, "compile_kernel", lambda *a, **k: pytest.fail("compiled before validating")
+    )
     monkeypatch.setattr(sim, "simulate", lambda *a, **k: pytest.fail("simulated before validating"))
     code = main(["run", "--set", "sim.plant_dt_s=0.004", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
