@@ -390,10 +390,14 @@ def compile_kernel(strategies: Iterable[str] | None = None) -> float:
     import multiprocessing as mp
     import os
 
+    from numba.core import config as numba_config
+
     from ..control.allocation import get_strategy
     from ..control.allocation.registry import BUILTIN_NAMES, PLUGIN_MODULES
 
     t = time.perf_counter()
+    if numba_config.DISABLE_JIT:  # nothing is compiled: the loop runs as plain Python
+        return 0.0
     names = list(dict.fromkeys(BUILTIN_NAMES if strategies is None else strategies))
     jobs = [] if _cached(run_loop) else ["loop"]
     jobs += [nm for nm in names if not _cached(get_strategy(nm))]

@@ -249,7 +249,13 @@ def test_infeasible_branch_is_the_minmax_over_wheels(case):
     assume(np.all(np.abs(x + y) <= q.friction_limit_n + t))
     assume(np.all(x <= q.em_force_max_n + t) and np.all(x >= q.em_force_min_n - t))
     j_ref = objective(q, x, y) + float(q.brake_loss_a_w_per_n2 @ y**2)
-    assert r.objective_w <= j_ref + 1e-6 * max(abs(j_ref), 1.0) + DAQP_ABS_W
+    # a daqp point up to t outside a row can be cheaper by up to t times the loss gradient
+    # (seen on CI: 0.0118 W on a 3-axle draw, 3e-5 W beyond the fixed allowance)
+    grad_w_per_n = np.abs(2 * q.em_loss_a_w_per_n2 * x + q.em_loss_b_w_per_n) + np.abs(
+        2 * q.brake_loss_a_w_per_n2 * y
+    )
+    allowed = 1e-6 * max(abs(j_ref), 1.0) + DAQP_ABS_W + t * float(np.sum(grad_w_per_n))
+    assert r.objective_w <= j_ref + allowed
     if u_star > floor(p) * (1 + 1e-6):
         lo, hi = deliverable_range(rows_at(p, u_star * (1 - 1e-6), caps))
         assert not (lo <= p.force_request_n <= hi)

@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 
 from numba import njit, types
 from numba.core import cgutils
+from numba.core import config as _numba_config
 from numba.extending import intrinsic
 
 from ...errors import InputError
@@ -69,29 +70,39 @@ def allocate_builtin(strategy_id, prob, request_n, time_s, params, state, out):
 STATUS_TYPE = types.int64
 
 
-@intrinsic
-def call_strategy(typingctx, address, prob, request_n, time_s, params, state, out):
-    """Call the compiled strategy at machine-code ``address`` (from :func:`strategy_address`).
+if _numba_config.DISABLE_JIT:
 
-    Same arguments and status as a strategy (:mod:`.registry`). The callee must have been
-    compiled for exactly these argument types and return an int64, which
-    :func:`strategy_address` checks; an exception raised inside it propagates as from a direct
-    call.
-    """
-    if not isinstance(address, types.Integer):
-        return None
-    sig = STATUS_TYPE(address, prob, request_n, time_s, params, state, out)
+    def call_strategy(address, prob, request_n, time_s, params, state, out):
+        """Plain-Python stand-in under ``NUMBA_DISABLE_JIT``: ``address`` is the function."""
+        return address(prob, request_n, time_s, params, state, out)
 
-    def codegen(context, builder, signature, args):
-        argtys = signature.args[1:]
-        fnty = context.call_conv.get_function_type(STATUS_TYPE, argtys)
-        fn = builder.inttoptr(args[0], fnty.as_pointer())
-        status, res = context.call_conv.call_function(builder, fn, STATUS_TYPE, argtys, args[1:])
-        with cgutils.if_unlikely(builder, status.is_error):
-            context.call_conv.return_status_propagate(builder, status)
-        return res
+else:
 
-    return sig, codegen
+    @intrinsic
+    def call_strategy(typingctx, address, prob, request_n, time_s, params, state, out):
+        """Call the compiled strategy at machine-code ``address`` (from :func:`strategy_address`).
+
+        Same arguments and status as a strategy (:mod:`.registry`). The callee must have been
+        compiled for exactly these argument types and return an int64, which
+        :func:`strategy_address` checks; an exception raised inside it propagates as from a direct
+        call.
+        """
+        if not isinstance(address, types.Integer):
+            return None
+        sig = STATUS_TYPE(address, prob, request_n, time_s, params, state, out)
+
+        def codegen(context, builder, signature, args):
+            argtys = signature.args[1:]
+            fnty = context.call_conv.get_function_type(STATUS_TYPE, argtys)
+            fn = builder.inttoptr(args[0], fnty.as_pointer())
+            status, res = context.call_conv.call_function(
+                builder, fn, STATUS_TYPE, argtys, args[1:]
+            )
+            with cgutils.if_unlikely(builder, status.is_error):
+                context.call_conv.return_status_propagate(builder, status)
+            return res
+
+        return sig, codegen
 
 
 _AS_INT64: dict = {}  # strategy function -> its int64-status wrapper (this process)
@@ -122,6 +133,8 @@ def strategy_address(fn: Callable, arg_types: Sequence, name: str = "strategy") 
     """
     from numba.core.errors import NumbaError
 
+    if _numba_config.DISABLE_JIT:
+        return fn  # the loop is plain Python too: it calls the function (call_strategy)
     arg_types = tuple(arg_types)
     if not (hasattr(fn, "compile") and hasattr(fn, "overloads")):
         raise InputError(
