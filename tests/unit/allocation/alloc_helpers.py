@@ -38,6 +38,61 @@ def objective(p: AllocationProblem, x, y, on=None) -> float:
     return float(em.sum() + br.sum())
 
 
+def capped_rows(p: AllocationProblem, w: float) -> np.ndarray:
+    """The rows plm-weighted solves on: the tyre's, and in braking (w > 0) an unpowered axle's
+    cap at plm's force (S2a, docs/allocation.md)."""
+    from axlewise.control.allocation import allocate
+
+    h = np.asarray(p.friction_limit_n, dtype=float).copy()
+    unpowered = (
+        (p.em_force_max_n <= p.em_force_min_n) & (p.em_loss_c_w == 0) & (p.em_loss_off_w == 0)
+    )
+    if p.force_request_n < 0 and w > 0 and np.any(unpowered & (p.brake_force_min_n < 0)):
+        plm = allocate(p, "plm")
+        h = np.where(unpowered, np.minimum(h, np.abs(plm.axle_force_n)), h)
+    return h
+
+
+def daqp_coupled(p: AllocationProblem, coupling_w_per_n2, h=None, em_on=None):
+    """min loss + sum_i c_i (x_i + y_i)^2 under PLM's constraints, by daqp: (x, y, exitflag).
+
+    ``coupling_w_per_n2``: c_i (the tyres' creep coefficients, or plm-weighted's utilisation
+    weights q_i); ``h``: friction rows (default the problem's); ``em_on``: machines off have
+    zero bounds. Solved in kN so that daqp's absolute tolerances mean something.
+    """
+    import daqp
+
+    n = p.n_axles
+    c = np.asarray(coupling_w_per_n2, dtype=float)
+    h = p.friction_limit_n if h is None else np.asarray(h, dtype=float)
+    on = np.ones(n, bool) if em_on is None else np.asarray(em_on, bool)
+    s = 1e3
+    H = np.zeros((2 * n, 2 * n))
+    H[:n, :n] += np.diag(2 * p.em_loss_a_w_per_n2)
+    H[n:, n:] += np.diag(2 * p.brake_loss_a_w_per_n2)
+    for i in range(n):
+        for a in (i, n + i):
+            for b in (i, n + i):
+                H[a, b] += 2 * c[i]
+    H = H * s * s + 1e-9 * np.eye(2 * n)
+    fvec = np.r_[p.em_loss_b_w_per_n, -p.axle_speed_mps] * s
+    A = np.zeros((n + 1, 2 * n))
+    for i in range(n):
+        A[i, i] = A[i, n + i] = 1.0
+    A[n, :] = 1.0
+    f = p.force_request_n
+    xmax = np.where(on, p.em_force_max_n, 0.0)
+    xmin = np.where(on, p.em_force_min_n, 0.0)
+    bu = np.r_[xmax, np.zeros(n), h, f] / s
+    bl = np.r_[xmin, p.brake_force_min_n, -h, f] / s
+    sense = np.zeros(3 * n + 1, dtype=np.int32)
+    sense[-1] = 5
+    sense[: 2 * n][bu[: 2 * n] <= bl[: 2 * n]] = 5
+    sense[2 * n : 3 * n][h <= 0] = 5
+    z, _, flag, _ = daqp.solve(H, fvec, A, bu, bl, sense)
+    return z[:n] * s, z[n:] * s, flag
+
+
 def daqp_plm(p: AllocationProblem, request_n: float, em_on=None, brake_on=None):
     """PLM optimum by the general QP solver daqp. Returns (x, y, exitflag).
 

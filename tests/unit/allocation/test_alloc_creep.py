@@ -8,7 +8,14 @@ import itertools
 
 import numpy as np
 import pytest
-from alloc_helpers import check_feasible, deliverable_range, make_problem, objective, problems
+from alloc_helpers import (
+    check_feasible,
+    daqp_coupled,
+    deliverable_range,
+    make_problem,
+    objective,
+    problems,
+)
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -45,34 +52,8 @@ def creep_w(p: AllocationProblem, x, y) -> float:
 
 def daqp_creep(p: AllocationProblem, em_on=None):
     """Optimum of loss + sum k (x + y)^2 by daqp (x, y, flag); machines off have zero bounds."""
-    daqp = pytest.importorskip("daqp")
-    n = p.n_axles
-    on = np.ones(n, bool) if em_on is None else np.asarray(em_on, bool)
-    k = p.creep_w_per_n2
-    s = 1e3
-    H = np.zeros((2 * n, 2 * n))
-    H[:n, :n] += np.diag(2 * p.em_loss_a_w_per_n2)
-    H[n:, n:] += np.diag(2 * p.brake_loss_a_w_per_n2)
-    for i in range(n):
-        for a in (i, n + i):
-            for b in (i, n + i):
-                H[a, b] += 2 * k[i]
-    H = H * s * s + 1e-9 * np.eye(2 * n)
-    f = np.r_[p.em_loss_b_w_per_n, -p.axle_speed_mps] * s
-    A = np.zeros((n + 1, 2 * n))
-    for i in range(n):
-        A[i, i] = A[i, n + i] = 1.0
-    A[n, :] = 1.0
-    xmax = np.where(on, p.em_force_max_n, 0.0)
-    xmin = np.where(on, p.em_force_min_n, 0.0)
-    bu = np.r_[xmax, np.zeros(n), p.friction_limit_n, p.force_request_n] / s
-    bl = np.r_[xmin, p.brake_force_min_n, -p.friction_limit_n, p.force_request_n] / s
-    sense = np.zeros(3 * n + 1, dtype=np.int32)
-    sense[-1] = 5
-    sense[: 2 * n][bu[: 2 * n] <= bl[: 2 * n]] = 5
-    sense[2 * n : 3 * n][p.friction_limit_n <= 0] = 5
-    z, _, flag, _ = daqp.solve(H, f, A, bu, bl, sense)
-    return z[:n] * s, z[n:] * s, flag
+    pytest.importorskip("daqp")
+    return daqp_coupled(p, p.creep_w_per_n2, em_on=em_on)
 
 
 def test_closed_form_two_machines_share_by_loss_plus_creep_curvature():

@@ -7,7 +7,15 @@ import dataclasses
 
 import numpy as np
 import pytest
-from alloc_helpers import check_feasible, daqp_plm, deliverable_range, objective, problems
+from alloc_helpers import (
+    capped_rows,
+    check_feasible,
+    daqp_coupled,
+    daqp_plm,
+    deliverable_range,
+    objective,
+    problems,
+)
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -119,50 +127,25 @@ def test_weight_zero_is_plm(case, w):
 @given(safety_cases(), st.sampled_from([0.01, 0.1, 1.0, 10.0, 100.0]) | st.floats(0.0, 1000.0))
 def test_weighted_is_the_optimum_of_its_objective(case, w):
     # the exact path solver against daqp on the same QP (the utilisation term is a coupled quadratic)
-    daqp = pytest.importorskip("daqp")
+    pytest.importorskip("daqp")
     p, _topo, _ = case
     lo, hi = deliverable_range(p)
     f = p.force_request_n
     assume(lo + 1e-6 * (hi - lo) < f < hi - 1e-6 * (hi - lo))
     r = allocate(p, "plm-weighted", w=w)
-    n = p.n_axles
     g2 = p.friction_limit_n**2 + p.axle_fy_n**2
     # rows: the tyre's, and in braking (w > 0) an unpowered axle's cap at plm's force (S2a)
-    h = p.friction_limit_n.copy()
-    unpowered = (
-        (p.em_force_max_n <= p.em_force_min_n) & (p.em_loss_c_w == 0) & (p.em_loss_off_w == 0)
-    )
-    if f < 0 and w > 0 and np.any(unpowered & (p.brake_force_min_n < 0)):
-        plm = allocate(p, "plm")
-        h = np.where(unpowered, np.minimum(h, np.abs(plm.axle_force_n)), h)
+    h = capped_rows(p, w)
     q = np.where(g2 > 0, w * 10e3 / np.where(g2 > 0, g2, 1.0), 0.0)
 
     def j(x, y):
-        return objective(p, x, y) + p.brake_loss_a_w_per_n2 @ y**2 * 0 + float(q @ (x + y) ** 2)
+        return objective(p, x, y) + float(q @ (x + y) ** 2)
 
-    s = 1e3
-    H = np.zeros((2 * n, 2 * n))
-    H[:n, :n] += np.diag(2 * p.em_loss_a_w_per_n2)
-    H[n:, n:] += np.diag(2 * p.brake_loss_a_w_per_n2)
-    for i in range(n):
-        for a in (i, n + i):
-            for b in (i, n + i):
-                H[a, b] += 2 * q[i]
-    H = H * s * s + 1e-9 * np.eye(2 * n)
-    fvec = np.r_[p.em_loss_b_w_per_n, -p.axle_speed_mps] * s
-    A = np.zeros((n + 1, 2 * n))
-    for i in range(n):
-        A[i, i] = A[i, n + i] = 1.0
-    A[n, :] = 1.0
-    bu = np.r_[p.em_force_max_n, np.zeros(n), h, f] / s
-    bl = np.r_[p.em_force_min_n, p.brake_force_min_n, -h, f] / s
-    sense = np.zeros(3 * n + 1, dtype=np.int32)
-    sense[-1] = 5
-    sense[: 2 * n][bu[: 2 * n] <= bl[: 2 * n]] = 5
-    sense[2 * n : 3 * n][h <= 0] = 5
-    z, _, flag, _ = daqp.solve(H, fvec, A, bu, bl, sense)
+    x, y, flag = daqp_coupled(p, q, h)
     assume(flag >= 1)
-    x, y = z[:n] * s, z[n:] * s
+    # only a daqp point inside the rows it was given (caps included) is a reference
+    t = 1e-6 * max(1.0, float(np.max(p.friction_limit_n)))
+    assume(np.all(np.abs(x + y) <= h + t))
     j_ref = j(x, y)
     j_ours = j(r.em_force_n, r.brake_force_n)
     assert j_ours <= j_ref + 1e-6 * max(abs(j_ref), 1.0) + DAQP_ABS_W

@@ -9,7 +9,15 @@ import dataclasses
 
 import numpy as np
 import pytest
-from alloc_helpers import check_feasible, daqp_plm, deliverable_range, objective, problems
+from alloc_helpers import (
+    capped_rows,
+    check_feasible,
+    daqp_coupled,
+    daqp_plm,
+    deliverable_range,
+    objective,
+    problems,
+)
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from test_alloc_safety import margin_caps
@@ -318,51 +326,6 @@ def wheel_weight(p, w):
     return np.where(has_wheels(p), w * 10e3 * inv / 8.0, axle)
 
 
-def capped_rows(p, w):
-    """The rows plm-weighted solves on: the tyre's, and in braking (w > 0) an unpowered axle's
-    cap at plm's force (S2a, docs/allocation.md)."""
-    h = np.asarray(p.friction_limit_n, dtype=float).copy()
-    unpowered = (
-        (p.em_force_max_n <= p.em_force_min_n) & (p.em_loss_c_w == 0) & (p.em_loss_off_w == 0)
-    )
-    if p.force_request_n < 0 and w > 0 and np.any(unpowered & (p.brake_force_min_n < 0)):
-        plm = allocate(p, "plm")
-        h = np.where(unpowered, np.minimum(h, np.abs(plm.axle_force_n)), h)
-    return h
-
-
-def daqp_weighted(p, q, h=None):
-    """min loss + sum_i q_i s_i^2 under PLM's constraints (rows ``h``, default the problem's)
-    by daqp; (x, y, exitflag)."""
-    import daqp
-
-    h = p.friction_limit_n if h is None else h
-    n = p.n_axles
-    s = 1e3
-    H = np.zeros((2 * n, 2 * n))
-    H[:n, :n] += np.diag(2 * p.em_loss_a_w_per_n2)
-    H[n:, n:] += np.diag(2 * p.brake_loss_a_w_per_n2)
-    for i in range(n):
-        for a in (i, n + i):
-            for b in (i, n + i):
-                H[a, b] += 2 * q[i]
-    H = H * s * s + 1e-9 * np.eye(2 * n)
-    fvec = np.r_[p.em_loss_b_w_per_n, -p.axle_speed_mps] * s
-    A = np.zeros((n + 1, 2 * n))
-    for i in range(n):
-        A[i, i] = A[i, n + i] = 1.0
-    A[n, :] = 1.0
-    f = p.force_request_n
-    bu = np.r_[p.em_force_max_n, np.zeros(n), h, f] / s
-    bl = np.r_[p.em_force_min_n, p.brake_force_min_n, -h, f] / s
-    sense = np.zeros(3 * n + 1, dtype=np.int32)
-    sense[-1] = 5
-    sense[: 2 * n][bu[: 2 * n] <= bl[: 2 * n]] = 5
-    sense[2 * n : 3 * n][h <= 0] = 5
-    z, _, flag, _ = daqp.solve(H, fvec, A, bu, bl, sense)
-    return z[:n] * s, z[n:] * s, flag
-
-
 @settings(max_examples=2_000, **SETTINGS)
 @given(wheel_cases())
 def test_weighted_per_wheel_weight_zero_is_plm(case):
@@ -393,14 +356,17 @@ def test_weighted_per_wheel_is_the_optimum_of_its_objective(case, w):
     r = allocate(p, "plm-weighted", w=w)
     check_feasible(p, r)
     q = wheel_weight(p, w)
-    x, y, flag = daqp_weighted(p, q, capped_rows(p, w))
+    h = capped_rows(p, w)
+    x, y, flag = daqp_coupled(p, q, h)
     assume(flag >= 1)
     # daqp's tolerances are absolute (kN scaling): on rows of a few newtons its point can be
     # outside the bounds (a positive brake force of 0.5 N seen); compare only feasible points
     t = 1e-6 * max(1.0, float(np.max(p.friction_limit_n)))
     assume(np.all(y <= t) and np.all(y >= p.brake_force_min_n - t))
     assume(np.all(x <= p.em_force_max_n + t) and np.all(x >= p.em_force_min_n - t))
-    assume(np.all(np.abs(x + y) <= p.friction_limit_n + t))
+    # against the rows daqp was given: the caps too (a point braking 0.33 N on a capped axle of
+    # an 8x4, row 0 N, seen: daqp kept two redundant equalities on that axle only loosely)
+    assume(np.all(np.abs(x + y) <= h + t))
 
     def j(x, y):
         return objective(p, x, y) + float(q @ (x + y) ** 2)
