@@ -242,12 +242,15 @@ def main() -> None:
                 # the reference caches next to its sources: remove them; the current tree uses AXLEWISE_CACHE_DIR
                 for p in (t / "src").rglob("*.nb*"):
                     p.unlink()
+                # a fresh output folder too: the same folder again resumes (nothing runs)
+                out = tmp / f"cold-{time.time_ns()}"
                 s = timed(
                     t,
-                    ["run", "--out", str(tmp / "cold")],
+                    ["run", "--out", str(out)],
                     {"AXLEWISE_CACHE_DIR": str(d), "NUMBA_CACHE_DIR": str(d)},
                 )
                 shutil.rmtree(d, ignore_errors=True)
+                shutil.rmtree(out, ignore_errors=True)
                 return s
 
             pairs(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import platform
 import time
 from collections.abc import Callable, Iterable, Mapping
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -264,23 +265,28 @@ def _tiny_run(types_only: bool = False):
     ``types_only``: the machines' loss fits are zeros instead of being computed, so nothing is
     compiled for them (~2.5 s on a cold cache): the same types, values of no use for a run.
     """
-    from ..powertrain import tables
     from ..road import Route
 
     veh, simspec, drvspec = resolve_specs("rigid-4x4", {"sim.time_max_s": 0.05})
     s = np.array([0.0, 10.0])
     straight = Route("compile", s, np.zeros(2), np.zeros(2), np.zeros(2), np.full(2, 10.0))
-    if not types_only:
+    with _zero_loss_fits() if types_only else nullcontext():
         return straight, build_kernel_inputs(
             veh, straight, simspec, drvspec, recorder_rows=RECORDER_ROWS
         )
+
+
+@contextmanager
+def _zero_loss_fits():
+    """The drive tables' loss fits as zeros of the same shapes while the block runs."""
+    from ..powertrain import tables
+
     fit, off = tables._drive_fit_array, tables._off_array
+    # both take the axle speeds second to last: (..., v, n_fit) and (..., v, declutched)
     tables._drive_fit_array = lambda *a: np.zeros((a[-2].size, 6))
     tables._off_array = lambda *a: np.zeros(a[-2].size)
     try:
-        return straight, build_kernel_inputs(
-            veh, straight, simspec, drvspec, recorder_rows=RECORDER_ROWS
-        )
+        yield
     finally:
         tables._drive_fit_array, tables._off_array = fit, off
 
